@@ -1,0 +1,148 @@
+//! `aprr bench`: speed benchmarks of the system's stages.
+
+use crate::cmd_episodes::load_config;
+use anyhow::Result;
+use aprr_sim::{Env, HomeLibrary, parse_resolution, val_episodes};
+use aprr_types::Action;
+use clap::{Parser, Subcommand};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Arguments of `aprr bench`.
+#[derive(Parser)]
+pub struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+#[derive(Subcommand)]
+enum What {
+    /// Simulator steps per second: reset + random-action stepping with RGB-D + instance rendering.
+    Sim(SimArgs),
+}
+
+/// Arguments of `aprr bench sim`.
+#[derive(Parser)]
+struct SimArgs {
+    /// Render resolution, HEIGHTxWIDTH (portrait like the Stretch head camera).
+    #[arg(long, default_value = "160x120")]
+    resolution: String,
+    /// Worker threads, each stepping its own environment.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Steps per thread.
+    #[arg(long, default_value_t = 20_000)]
+    steps: u64,
+    /// Episode length before a reset (steps).
+    #[arg(long, default_value_t = 200)]
+    episode_steps: u32,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Simulator config (TOML).
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct SimReport {
+    steps_per_s: f64,
+    resolution: String,
+    threads: usize,
+    steps: u64,
+    resets: u64,
+    mean_reset_ms: f64,
+    max_home_mb: f64,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    match a.what {
+        What::Sim(s) => bench_sim(s),
+    }
+}
+
+fn bench_sim(a: SimArgs) -> Result<()> {
+    let (h, w) = parse_resolution(&a.resolution)?;
+    anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
+    anyhow::ensure!(a.steps >= 1 && a.episode_steps >= 1, "--steps and --episode-steps must be at least 1");
+    let config = load_config(&a.config)?;
+    let library = Arc::new(HomeLibrary::new(config.clone()));
+    // Homes and the episode list are built before timing starts.
+    let episodes = val_episodes(&library)?;
+    let mut cfg = config;
+    (cfg.camera.height, cfg.camera.width) = (h, w);
+    let start = Instant::now();
+    let results: Vec<Result<(u64, f64, f64)>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..a.threads)
+            .map(|t| {
+                let (library, cfg, episodes) = (library.clone(), cfg.clone(), &episodes);
+                let (steps, episode_steps) = (a.steps, a.episode_steps);
+                s.spawn(move || worker(library, cfg, episodes, t, steps, episode_steps))
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("bench worker panicked")).collect()
+    });
+    let wall = start.elapsed().as_secs_f64();
+    let (mut resets, mut reset_s, mut mem) = (0, 0.0, 0.0f64);
+    for r in results {
+        let (n, s, m) = r?;
+        resets += n;
+        reset_s += s;
+        mem = mem.max(m);
+    }
+    let report = SimReport {
+        steps_per_s: (a.steps * a.threads as u64) as f64 / wall,
+        resolution: format!("{h}x{w}"),
+        threads: a.threads,
+        steps: a.steps * a.threads as u64,
+        resets,
+        mean_reset_ms: 1e3 * reset_s / resets.max(1) as f64,
+        max_home_mb: mem / 1e6,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        println!(
+            "sim {}: {:.0} steps/s on {} thread(s) ({} steps, {} resets, {:.1} ms per reset, home + field {:.1} MB)",
+            report.resolution, report.steps_per_s, report.threads, report.steps, report.resets, report.mean_reset_ms, report.max_home_mb
+        );
+    }
+    Ok(())
+}
+
+/// One thread's loop: episodes in turn from a thread-specific offset, random actions (no STOP).
+/// Returns (resets, seconds in reset, largest home + field bytes).
+fn worker(
+    library: Arc<HomeLibrary>,
+    cfg: aprr_sim::SimConfig,
+    episodes: &[aprr_sim::Episode],
+    thread: usize,
+    steps: u64,
+    episode_steps: u32,
+) -> Result<(u64, f64, f64)> {
+    let mut env = Env::with_config(library, cfg);
+    let mut rng = ChaCha8Rng::seed_from_u64(thread as u64);
+    let (mut resets, mut reset_s, mut mem) = (0u64, 0.0, 0.0f64);
+    let mut k = thread * 37;
+    let mut left = 0;
+    for _ in 0..steps {
+        if left == 0 {
+            let t = Instant::now();
+            env.reset(&episodes[k % episodes.len()])?;
+            reset_s += t.elapsed().as_secs_f64();
+            resets += 1;
+            k += 1;
+            left = episode_steps;
+            let bytes = env.home().map_or(0, |h| h.memory_bytes()) + env.geometry().map_or(0, |g| g.field.memory_bytes());
+            mem = mem.max(bytes as f64);
+        }
+        let action = [Action::MoveForward, Action::MoveForward, Action::TurnLeft, Action::TurnRight][rng.random_range(0..4)];
+        env.step(action)?;
+        left -= 1;
+    }
+    Ok((resets, reset_s, mem))
+}

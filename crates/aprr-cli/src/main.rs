@@ -1,0 +1,36 @@
+//! `aprr`: the command line of the aprr system (episodes, render, bench).
+
+mod cmd_bench;
+mod cmd_episodes;
+mod cmd_render;
+mod png;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// APRR in Rust: a simulator, agents and evaluation for OVMM ObjectNav.
+#[derive(Parser)]
+#[command(name = "aprr", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Homes, episodes, category histograms and difficulty statistics of a split.
+    Episodes(cmd_episodes::Args),
+    /// Top-down and egocentric pictures of a home.
+    Render(cmd_render::Args),
+    /// Speed benchmarks.
+    Bench(cmd_bench::Args),
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Episodes(a) => cmd_episodes::run(a),
+        Command::Render(a) => cmd_render::run(a),
+        Command::Bench(a) => cmd_bench::run(a),
+    }
+}

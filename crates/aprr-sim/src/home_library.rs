@@ -1,0 +1,44 @@
+//! A thread-safe cache of generated homes: each home is generated once, on first use.
+
+use crate::config::SimConfig;
+use crate::error::{SimError, SimResult};
+use crate::home::Home;
+use crate::home_generator::{generate_home, homes_in_split};
+use aprr_types::Split;
+use std::sync::{Arc, OnceLock};
+
+/// Lazily generated homes of both splits for one simulator configuration.
+#[derive(Debug)]
+pub struct HomeLibrary {
+    config: SimConfig,
+    train: Vec<OnceLock<Option<Arc<Home>>>>,
+    val: Vec<OnceLock<Option<Arc<Home>>>>,
+}
+
+impl HomeLibrary {
+    /// An empty library; homes are generated with `config` when first asked for.
+    pub fn new(config: SimConfig) -> Self {
+        let slots = |s| (0..homes_in_split(s)).map(|_| OnceLock::new()).collect();
+        Self { train: slots(Split::Train), val: slots(Split::Val), config }
+    }
+
+    /// The configuration homes are generated with.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Home `index` of `split`, generated on first use.
+    pub fn get(&self, split: Split, index: u32) -> SimResult<Arc<Home>> {
+        let slots = match split {
+            Split::Train => &self.train,
+            Split::Val => &self.val,
+        };
+        let count = slots.len() as u32;
+        let slot = slots
+            .get(index as usize)
+            .ok_or_else(|| SimError::HomeOutOfRange { split: split.name().into(), index, count })?;
+        slot.get_or_init(|| generate_home(split, index, &self.config).ok().map(Arc::new))
+            .clone()
+            .ok_or_else(|| SimError::Generation { split: split.name().into(), index, attempts: 0 })
+    }
+}

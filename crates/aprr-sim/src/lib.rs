@@ -1,0 +1,58 @@
+//! The built-in OVMM-like simulator of aprr (SPEC sections 1 and 3).
+//!
+//! Data flow: [`generate_home`] builds a [`Home`] (floor plan, furniture, objects, navigable grid,
+//! viewpoints) from (split, index, generator version); episode sets pick goals and start poses in
+//! homes; [`Env`] runs an episode: it ray-casts RGB-D + instance ids with the [`Renderer`], moves
+//! the agent on the [`NavGrid`] and measures geodesic distances with a [`GeodesicField`].
+//! Agents receive only [`aprr_types::Observation`]; everything ground truth lives in
+//! [`Privileged`].
+
+mod camera;
+mod config;
+mod distance_transform;
+mod env;
+mod episode;
+mod episode_file;
+mod episode_sampler;
+mod error;
+mod fast_marching;
+mod floor_plan;
+mod frame;
+mod furniture;
+mod grid;
+mod home;
+mod home_generator;
+mod home_library;
+mod nav_grid;
+mod object_catalog;
+mod palette;
+mod renderer;
+mod room;
+mod scene;
+mod shape;
+mod topdown;
+mod viewpoints;
+
+pub use camera::Camera;
+pub use config::{CameraConfig, EpisodeConfig, MAX_IMAGE_SIDE, NavConfig, SimConfig, parse_resolution};
+pub use distance_transform::distance_to_blocked;
+pub use env::{EndReason, Env, GroundTruth, Privileged, StepResult};
+pub use episode::{Episode, EpisodeGeometry, GoalViewpoint};
+pub use episode_file::{EPISODE_FORMAT, EPISODE_FORMAT_VERSION, load_episodes, parse_episodes, save_episodes};
+pub use episode_sampler::{VAL_EPISODES, goal_pairs, sample_episode, sample_start, train_episode, val_episodes};
+pub use error::{SimError, SimResult};
+pub use fast_marching::GeodesicField;
+pub use floor_plan::{FloorPlan, WALL_HEIGHT, WALL_THICKNESS};
+pub use frame::{Frame, InstanceImage};
+pub use furniture::{Facing, Placement, Surface};
+pub use grid::GridGeometry;
+pub use home::{GENERATOR_VERSION, Home, PlacedObject, Receptacle, Viewpoint};
+pub use home_generator::{generate_home, home_seed, homes_in_split, object_categories_used};
+pub use home_library::HomeLibrary;
+pub use nav_grid::NavGrid;
+pub use object_catalog::{OBJECT_CATALOG, ObjectShape, ObjectSpec};
+pub use renderer::{Coverage, Renderer};
+pub use room::{Door, Room, RoomKind};
+pub use scene::{Instance, InstanceKind, Scene, Solid};
+pub use shape::{Cuboid, Cylinder, Rect, Shape};
+pub use topdown::TopDown;

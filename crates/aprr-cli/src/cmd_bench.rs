@@ -68,7 +68,10 @@ pub fn run(a: Args) -> Result<()> {
 fn bench_sim(a: SimArgs) -> Result<()> {
     let (h, w) = parse_resolution(&a.resolution)?;
     anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
-    anyhow::ensure!(a.steps >= 1 && a.episode_steps >= 1, "--steps and --episode-steps must be at least 1");
+    anyhow::ensure!(
+        a.steps >= 1 && a.episode_steps >= 1,
+        "--steps and --episode-steps must be at least 1"
+    );
     let config = load_config(&a.config)?;
     let library = Arc::new(HomeLibrary::new(config.clone()));
     // Homes and the episode list are built before timing starts.
@@ -84,7 +87,10 @@ fn bench_sim(a: SimArgs) -> Result<()> {
                 s.spawn(move || worker(library, cfg, episodes, t, steps, episode_steps))
             })
             .collect();
-        handles.into_iter().map(|h| h.join().expect("bench worker panicked")).collect()
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("bench worker panicked"))
+            .collect()
     });
     let wall = start.elapsed().as_secs_f64();
     let (mut resets, mut reset_s, mut mem) = (0, 0.0, 0.0f64);
@@ -108,7 +114,13 @@ fn bench_sim(a: SimArgs) -> Result<()> {
     } else {
         println!(
             "sim {}: {:.0} steps/s on {} thread(s) ({} steps, {} resets, {:.1} ms per reset, home + field {:.1} MB)",
-            report.resolution, report.steps_per_s, report.threads, report.steps, report.resets, report.mean_reset_ms, report.max_home_mb
+            report.resolution,
+            report.steps_per_s,
+            report.threads,
+            report.steps,
+            report.resets,
+            report.mean_reset_ms,
+            report.max_home_mb
         );
     }
     Ok(())
@@ -137,10 +149,16 @@ fn worker(
             resets += 1;
             k += 1;
             left = episode_steps;
-            let bytes = env.home().map_or(0, |h| h.memory_bytes()) + env.geometry().map_or(0, |g| g.field.memory_bytes());
+            let bytes = env.home().map_or(0, |h| h.memory_bytes())
+                + env.geometry().map_or(0, |g| g.field.memory_bytes());
             mem = mem.max(bytes as f64);
         }
-        let action = [Action::MoveForward, Action::MoveForward, Action::TurnLeft, Action::TurnRight][rng.random_range(0..4)];
+        let action = [
+            Action::MoveForward,
+            Action::MoveForward,
+            Action::TurnLeft,
+            Action::TurnRight,
+        ][rng.random_range(0..4)];
         env.step(action)?;
         left -= 1;
     }

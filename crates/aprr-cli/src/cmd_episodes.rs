@@ -1,7 +1,10 @@
 //! `aprr episodes`: what a split contains and how hard it is.
 
 use anyhow::{Context, Result};
-use aprr_sim::{Episode, EpisodeGeometry, HomeLibrary, SimConfig, homes_in_split, save_episodes, train_episode, val_episodes};
+use aprr_sim::{
+    Episode, EpisodeGeometry, HomeLibrary, SimConfig, homes_in_split, save_episodes, train_episode,
+    val_episodes,
+};
 use aprr_types::Split;
 use clap::Parser;
 use rayon::prelude::*;
@@ -63,10 +66,18 @@ pub fn load_config(path: &Option<PathBuf>) -> Result<SimConfig> {
 }
 
 /// The episodes of `split`: the fixed val set, or `n` train episodes of stream `seed`.
-pub fn split_episodes(library: &HomeLibrary, split: Split, n: u64, seed: u64) -> Result<Vec<Episode>> {
+pub fn split_episodes(
+    library: &HomeLibrary,
+    split: Split,
+    n: u64,
+    seed: u64,
+) -> Result<Vec<Episode>> {
     Ok(match split {
         Split::Val => val_episodes(library)?,
-        Split::Train => (0..n).into_par_iter().map(|k| train_episode(library, seed, k)).collect::<Result<_, _>>()?,
+        Split::Train => (0..n)
+            .into_par_iter()
+            .map(|k| train_episode(library, seed, k))
+            .collect::<Result<_, _>>()?,
     })
 }
 
@@ -88,7 +99,10 @@ pub fn run(a: Args) -> Result<()> {
 
 fn compute_stats(library: &HomeLibrary, split: Split, episodes: &[Episode]) -> Result<Stats> {
     let n_homes = homes_in_split(split);
-    let homes: Vec<_> = (0..n_homes).into_par_iter().map(|k| library.get(split, k)).collect::<Result<_, _>>()?;
+    let homes: Vec<_> = (0..n_homes)
+        .into_par_iter()
+        .map(|k| library.get(split, k))
+        .collect::<Result<_, _>>()?;
     let per_episode: Vec<(f32, f32, usize, usize)> = episodes
         .par_iter()
         .map(|e| {
@@ -99,24 +113,40 @@ fn compute_stats(library: &HomeLibrary, split: Split, episodes: &[Episode]) -> R
                 .candidates
                 .iter()
                 .filter(|&&o| {
-                    let best = home.viewpoints[o].iter().max_by(|a, b| a.coverage.total_cmp(&b.coverage));
+                    let best = home.viewpoints[o]
+                        .iter()
+                        .max_by(|a, b| a.coverage.total_cmp(&b.coverage));
                     best.is_some_and(|v| v.visible_fraction < 0.95)
                 })
                 .count();
-            Ok((d, occluded as f32 / g.candidates.len() as f32, g.candidates.len(), g.viewpoints.len()))
+            Ok((
+                d,
+                occluded as f32 / g.candidates.len() as f32,
+                g.candidates.len(),
+                g.viewpoints.len(),
+            ))
         })
         .collect::<Result<_, aprr_sim::SimError>>()?;
     let mut dists: Vec<f32> = per_episode.iter().map(|p| p.0).collect();
     dists.sort_by(f32::total_cmp);
     let n = episodes.len().max(1) as f32;
-    let mean = |f: &dyn Fn(&aprr_sim::Home) -> f32| homes.iter().map(|h| f(h)).sum::<f32>() / homes.len() as f32;
+    let mean = |f: &dyn Fn(&aprr_sim::Home) -> f32| {
+        homes.iter().map(|h| f(h)).sum::<f32>() / homes.len() as f32
+    };
     let mut object_histogram = BTreeMap::new();
     let mut start_receptacle_histogram = BTreeMap::new();
     for e in episodes {
-        *object_histogram.entry(e.goal.object.name().to_string()).or_insert(0) += 1;
-        *start_receptacle_histogram.entry(e.goal.start_receptacle.name().to_string()).or_insert(0) += 1;
+        *object_histogram
+            .entry(e.goal.object.name().to_string())
+            .or_insert(0) += 1;
+        *start_receptacle_histogram
+            .entry(e.goal.start_receptacle.name().to_string())
+            .or_insert(0) += 1;
     }
-    let mut cats: Vec<_> = homes.iter().flat_map(|h| h.objects.iter().map(|o| o.category)).collect();
+    let mut cats: Vec<_> = homes
+        .iter()
+        .flat_map(|h| h.objects.iter().map(|o| o.category))
+        .collect();
     cats.sort();
     cats.dedup();
     Ok(Stats {
@@ -148,12 +178,30 @@ fn median(sorted: &[f32]) -> f32 {
 }
 
 fn print_table(s: &Stats) {
-    println!("split {}: {} homes, {} episodes", s.split, s.homes, s.episodes);
-    println!("  start -> viewpoint geodesic: mean {:.2} m, median {:.2} m, min {:.2} m", s.mean_start_geodesic_m, s.median_start_geodesic_m, s.min_start_geodesic_m);
-    println!("  per home: area {:.1} m^2, {:.1} rooms, {:.1} receptacles, {:.1} objects", s.mean_area_m2, s.mean_rooms, s.mean_receptacles, s.mean_objects);
-    println!("  object categories present: {}", s.object_categories_in_homes);
-    println!("  per episode: {:.2} candidates, {:.1} viewpoints", s.mean_candidates, s.mean_viewpoints);
-    println!("  targets partly occluded from their best viewpoint: {:.1}%", 100.0 * s.occluded_target_fraction);
+    println!(
+        "split {}: {} homes, {} episodes",
+        s.split, s.homes, s.episodes
+    );
+    println!(
+        "  start -> viewpoint geodesic: mean {:.2} m, median {:.2} m, min {:.2} m",
+        s.mean_start_geodesic_m, s.median_start_geodesic_m, s.min_start_geodesic_m
+    );
+    println!(
+        "  per home: area {:.1} m^2, {:.1} rooms, {:.1} receptacles, {:.1} objects",
+        s.mean_area_m2, s.mean_rooms, s.mean_receptacles, s.mean_objects
+    );
+    println!(
+        "  object categories present: {}",
+        s.object_categories_in_homes
+    );
+    println!(
+        "  per episode: {:.2} candidates, {:.1} viewpoints",
+        s.mean_candidates, s.mean_viewpoints
+    );
+    println!(
+        "  targets partly occluded from their best viewpoint: {:.1}%",
+        100.0 * s.occluded_target_fraction
+    );
     println!("  goal objects:");
     for (k, v) in &s.object_histogram {
         println!("    {k:<20} {v}");

@@ -45,7 +45,9 @@ pub fn run(a: Args) -> Result<()> {
             aprr_sim::sample_episode(&home, aprr_types::EpisodeId(0), &config, &mut rng)
         }
     };
-    let Some(episode) = episode else { bail!("home {} of {split} has no episode", a.home) };
+    let Some(episode) = episode else {
+        bail!("home {} of {split} has no episode", a.home)
+    };
     let mut top = TopDown::new(&home, 20.0);
     let geometry = aprr_sim::EpisodeGeometry::for_episode(&home, &episode)?;
     for v in &geometry.viewpoints {
@@ -66,7 +68,12 @@ pub fn run(a: Args) -> Result<()> {
     save_rgb(&a.out.join("instance.png"), &instance_colors(gt.instances))?;
     println!(
         "home {} of {split}: episode {} '{}', start ({:.2}, {:.2}); wrote topdown.png, rgb.png, depth.png (16-bit mm), instance.png to {}",
-        a.home, episode.id, episode.goal, episode.start.x, episode.start.y, a.out.display()
+        a.home,
+        episode.id,
+        episode.goal,
+        episode.start.x,
+        episode.start.y,
+        a.out.display()
     );
     Ok(())
 }
@@ -76,7 +83,11 @@ fn instance_colors(img: &aprr_sim::InstanceImage) -> RgbImage {
     let mut out = RgbImage::new(img.height, img.width);
     for (i, id) in img.data.iter().enumerate() {
         let h = id.0.wrapping_mul(2_654_435_761);
-        let c = if id.0 == 0 { [0, 0, 0] } else { [(h >> 24) as u8, (h >> 16) as u8, (h >> 8) as u8] };
+        let c = if id.0 == 0 {
+            [0, 0, 0]
+        } else {
+            [(h >> 24) as u8, (h >> 16) as u8, (h >> 8) as u8]
+        };
         out.data[3 * i..3 * i + 3].copy_from_slice(&c);
     }
     out

@@ -74,13 +74,26 @@ pub struct SimConfig {
 
 impl Default for CameraConfig {
     fn default() -> Self {
-        Self { height: 160, width: 120, hfov_deg: 42.0, height_m: 1.31, tilt_deg: -30.0, max_depth_m: 10.0 }
+        Self {
+            height: 160,
+            width: 120,
+            hfov_deg: 42.0,
+            height_m: 1.31,
+            tilt_deg: -30.0,
+            max_depth_m: 10.0,
+        }
     }
 }
 
 impl Default for NavConfig {
     fn default() -> Self {
-        Self { cell_m: 0.05, agent_radius_m: 0.3, agent_height_m: 1.41, forward_m: 0.25, turn_deg: 30.0 }
+        Self {
+            cell_m: 0.05,
+            agent_radius_m: 0.3,
+            agent_height_m: 1.41,
+            forward_m: 0.25,
+            turn_deg: 30.0,
+        }
     }
 }
 
@@ -123,10 +136,14 @@ impl CameraConfig {
 impl SimConfig {
     /// Reads a TOML file; missing fields take their defaults, unknown fields are errors.
     pub fn from_toml_file(path: &Path) -> SimResult<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SimError::Io { path: path.display().to_string(), message: e.to_string() })?;
-        let config: SimConfig = toml::from_str(&text)
-            .map_err(|e| SimError::Config { field: path.display().to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let config: SimConfig = toml::from_str(&text).map_err(|e| SimError::Config {
+            field: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         config.validate()?;
         Ok(config)
     }
@@ -142,15 +159,43 @@ impl SimConfig {
         check_range("nav.turn_deg", n.turn_deg, 1.0, 180.0)?;
         let e = &self.episode;
         if e.max_steps == 0 {
-            return Err(SimError::Config { field: "episode.max_steps".into(), message: "must be > 0".into() });
+            return Err(SimError::Config {
+                field: "episode.max_steps".into(),
+                message: "must be > 0".into(),
+            });
         }
         check_range("episode.viewpoint_grid_m", e.viewpoint_grid_m, 0.01, 1.0)?;
-        check_range("episode.viewpoint_max_distance_m", e.viewpoint_max_distance_m, 0.1, 5.0)?;
-        check_range("episode.viewpoint_min_coverage", e.viewpoint_min_coverage, 0.0, 1.0)?;
+        check_range(
+            "episode.viewpoint_max_distance_m",
+            e.viewpoint_max_distance_m,
+            0.1,
+            5.0,
+        )?;
+        check_range(
+            "episode.viewpoint_min_coverage",
+            e.viewpoint_min_coverage,
+            0.0,
+            1.0,
+        )?;
         check_range("episode.success_distance_m", e.success_distance_m, 0.0, 5.0)?;
-        check_range("episode.success_min_coverage", e.success_min_coverage, 0.0, 1.0)?;
-        check_range("episode.min_start_geodesic_m", e.min_start_geodesic_m, 0.0, 50.0)?;
-        check_range("episode.oriented_success_deg", e.oriented_success_deg, 0.0, 180.0)
+        check_range(
+            "episode.success_min_coverage",
+            e.success_min_coverage,
+            0.0,
+            1.0,
+        )?;
+        check_range(
+            "episode.min_start_geodesic_m",
+            e.min_start_geodesic_m,
+            0.0,
+            50.0,
+        )?;
+        check_range(
+            "episode.oriented_success_deg",
+            e.oriented_success_deg,
+            0.0,
+            180.0,
+        )
     }
 }
 
@@ -158,7 +203,10 @@ fn check_range(field: &str, v: f32, lo: f32, hi: f32) -> SimResult<()> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(SimError::Config { field: field.into(), message: format!("is {v}, expected {lo}..={hi}") })
+        Err(SimError::Config {
+            field: field.into(),
+            message: format!("is {v}, expected {lo}..={hi}"),
+        })
     }
 }
 
@@ -166,11 +214,19 @@ fn check_range(field: &str, v: f32, lo: f32, hi: f32) -> SimResult<()> {
 pub fn parse_resolution(s: &str) -> SimResult<(usize, usize)> {
     let bad = |why: &str| SimError::Config {
         field: "resolution".into(),
-        message: format!("`{s}` {why}; expected HEIGHTxWIDTH with sides 1..={MAX_IMAGE_SIDE}, e.g. 160x120"),
+        message: format!(
+            "`{s}` {why}; expected HEIGHTxWIDTH with sides 1..={MAX_IMAGE_SIDE}, e.g. 160x120"
+        ),
     };
     let (h, w) = s.split_once(['x', 'X']).ok_or_else(|| bad("has no `x`"))?;
-    let h: usize = h.trim().parse().map_err(|_| bad("has a non-numeric height"))?;
-    let w: usize = w.trim().parse().map_err(|_| bad("has a non-numeric width"))?;
+    let h: usize = h
+        .trim()
+        .parse()
+        .map_err(|_| bad("has a non-numeric height"))?;
+    let w: usize = w
+        .trim()
+        .parse()
+        .map_err(|_| bad("has a non-numeric width"))?;
     if h == 0 || w == 0 || h > MAX_IMAGE_SIDE || w > MAX_IMAGE_SIDE {
         return Err(bad("is out of range"));
     }
@@ -196,7 +252,9 @@ mod tests {
         c.camera.hfov_deg = 0.0;
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("camera.hfov_deg"), "{e}");
-        let err = toml::from_str::<SimConfig>("[camera]\nheigth = 3\n").unwrap_err().to_string();
+        let err = toml::from_str::<SimConfig>("[camera]\nheigth = 3\n")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("heigth"), "{err}");
     }
 }

@@ -57,7 +57,15 @@ pub fn distance_to_blocked(blocked: &[bool], rows: usize, cols: usize) -> Vec<f3
         edt_1d(&mut f[..cols], &mut v, &mut z, &mut out[..cols]);
         row.copy_from_slice(&f[..cols]);
     }
-    g.into_iter().map(|d| if d >= big * 0.5 { f32::INFINITY } else { d.sqrt() as f32 }).collect()
+    g.into_iter()
+        .map(|d| {
+            if d >= big * 0.5 {
+                f32::INFINITY
+            } else {
+                d.sqrt() as f32
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -109,7 +109,15 @@ impl Env {
     /// An environment rendering and moving with `config` (the homes keep the library's).
     pub fn with_config(library: Arc<HomeLibrary>, config: SimConfig) -> Self {
         let turn_rad = config.nav.turn_deg.to_radians();
-        Self { library, config, turn_rad, renderer: Renderer::new(), frame: Frame::default(), observation: None, running: None }
+        Self {
+            library,
+            config,
+            turn_rad,
+            renderer: Renderer::new(),
+            frame: Frame::default(),
+            observation: None,
+            running: None,
+        }
     }
 
     /// The configuration in use.
@@ -126,8 +134,17 @@ impl Env {
     /// the first observation.
     pub fn reset(&mut self, episode: &Episode) -> SimResult<&Observation> {
         let home = self.library.get(episode.split, episode.home.0)?;
+        self.reset_in(home, episode)
+    }
+
+    /// Starts `episode` in a given home (a hand-built one, say) instead of the library's.
+    pub fn reset_in(&mut self, home: Arc<Home>, episode: &Episode) -> SimResult<&Observation> {
         let geometry = EpisodeGeometry::for_episode(&home, episode)?;
-        let candidate_ids = geometry.candidates.iter().map(|&o| home.objects[o].id).collect();
+        let candidate_ids = geometry
+            .candidates
+            .iter()
+            .map(|&o| home.objects[o].id)
+            .collect();
         self.turn_rad = self.config.nav.turn_deg.to_radians();
         let privileged = Privileged {
             pose: episode.start,
@@ -143,9 +160,19 @@ impl Env {
             steps: 0,
             end: None,
         };
-        self.running = Some(Running { episode: *episode, home, geometry, candidate_ids, pose: episode.start, privileged });
+        self.running = Some(Running {
+            episode: *episode,
+            home,
+            geometry,
+            candidate_ids,
+            pose: episode.start,
+            privileged,
+        });
         self.observe();
-        Ok(self.observation.as_ref().expect("observe sets the observation"))
+        Ok(self
+            .observation
+            .as_ref()
+            .expect("observe sets the observation"))
     }
 
     /// Applies `action` and returns the new observation with the privileged information.
@@ -153,7 +180,10 @@ impl Env {
         let forward = self.config.nav.forward_m;
         let max_steps = self.config.episode.max_steps;
         let turn = self.turn_rad;
-        let run = self.running.as_mut().ok_or(SimError::NotRunning("before reset"))?;
+        let run = self
+            .running
+            .as_mut()
+            .ok_or(SimError::NotRunning("before reset"))?;
         if run.privileged.end.is_some() {
             return Err(SimError::NotRunning("after the episode ended; call reset"));
         }
@@ -181,7 +211,10 @@ impl Env {
         self.observe();
         let run = self.running.as_ref().expect("running");
         Ok(StepResult {
-            observation: self.observation.as_ref().expect("observe sets the observation"),
+            observation: self
+                .observation
+                .as_ref()
+                .expect("observe sets the observation"),
             done: run.privileged.end.is_some(),
             privileged: run.privileged,
         })
@@ -210,14 +243,22 @@ impl Env {
     /// Ground truth of the latest frame.
     pub fn ground_truth(&self) -> Option<GroundTruth<'_>> {
         let r = self.running.as_ref()?;
-        Some(GroundTruth { instances: &self.frame.instances, scene: &r.home.scene, candidates: &r.candidate_ids })
+        Some(GroundTruth {
+            instances: &self.frame.instances,
+            scene: &r.home.scene,
+            candidates: &r.candidate_ids,
+        })
     }
 
     /// Renders the current pose, refreshes the observation and the privileged measurements.
     fn observe(&mut self) {
-        let run = self.running.as_mut().expect("observe needs a running episode");
+        let run = self
+            .running
+            .as_mut()
+            .expect("observe needs a running episode");
         let camera = Camera::from_agent(&self.config.camera, run.pose);
-        self.renderer.render(&run.home.scene, &camera, &mut self.frame);
+        self.renderer
+            .render(&run.home.scene, &camera, &mut self.frame);
         let (forward, left, yaw) = run.episode.start.relative(&run.pose);
         let obs = self.observation.get_or_insert_with(|| Observation {
             rgb: Default::default(),
@@ -255,8 +296,10 @@ fn measure(run: &mut Running, instances: &InstanceImage, config: &SimConfig) {
         .fold(f32::INFINITY, f32::min);
     p.target_coverage = max_coverage(instances, &run.candidate_ids);
     let e = &config.episode;
-    p.success_if_stopped = p.euclidean_to_viewpoint < e.success_distance_m && p.target_coverage >= e.success_min_coverage;
-    p.oriented_if_stopped = p.success_if_stopped && p.viewpoint_yaw_error < e.oriented_success_deg.to_radians();
+    p.success_if_stopped = p.euclidean_to_viewpoint < e.success_distance_m
+        && p.target_coverage >= e.success_min_coverage;
+    p.oriented_if_stopped =
+        p.success_if_stopped && p.viewpoint_yaw_error < e.oriented_success_deg.to_radians();
 }
 
 /// Largest fraction of the image covered by one of `ids`.

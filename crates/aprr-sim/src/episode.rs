@@ -47,24 +47,44 @@ impl EpisodeGeometry {
         let candidates = home.candidates(goal);
         let viewpoints: Vec<GoalViewpoint> = candidates
             .iter()
-            .flat_map(|&o| home.viewpoints[o].iter().map(move |&viewpoint| GoalViewpoint { viewpoint, object: o }))
+            .flat_map(|&o| {
+                home.viewpoints[o]
+                    .iter()
+                    .map(move |&viewpoint| GoalViewpoint {
+                        viewpoint,
+                        object: o,
+                    })
+            })
             .collect();
         let sources: Vec<_> = viewpoints.iter().map(|v| v.viewpoint.position).collect();
         let field = GeodesicField::compute(&home.nav, &sources);
-        Self { candidates, viewpoints, field }
+        Self {
+            candidates,
+            viewpoints,
+            field,
+        }
     }
 
     /// The geometry of `episode`, checking that it can run: it has candidates and its start is
     /// navigable and connected to a viewpoint.
     pub fn for_episode(home: &Home, episode: &Episode) -> SimResult<Self> {
-        let bad = |message: String| SimError::Episode { episode: episode.id.0, message };
+        let bad = |message: String| SimError::Episode {
+            episode: episode.id.0,
+            message,
+        };
         let g = Self::new(home, &episode.goal);
         if g.candidates.is_empty() {
-            return Err(bad(format!("home {} has no `{}` with a viewpoint on a `{}`", episode.home, episode.goal.object, episode.goal.start_receptacle)));
+            return Err(bad(format!(
+                "home {} has no `{}` with a viewpoint on a `{}`",
+                episode.home, episode.goal.object, episode.goal.start_receptacle
+            )));
         }
         let p = glam::Vec2::new(episode.start.x, episode.start.y);
         if !home.nav.is_navigable(p) {
-            return Err(bad(format!("start ({:.2}, {:.2}) is not navigable", p.x, p.y)));
+            return Err(bad(format!(
+                "start ({:.2}, {:.2}) is not navigable",
+                p.x, p.y
+            )));
         }
         if !g.field.distance_at(p).is_finite() {
             return Err(bad("no path from the start to any viewpoint".into()));

@@ -22,13 +22,23 @@ pub const VAL_EPISODES: u32 = 400;
 pub fn goal_pairs(home: &Home) -> Vec<(ObjectCategory, ReceptacleCategory)> {
     let set: BTreeSet<_> = (0..home.objects.len())
         .filter(|&i| !home.viewpoints[i].is_empty())
-        .map(|i| (home.objects[i].category, home.receptacles[home.objects[i].receptacle].category))
+        .map(|i| {
+            (
+                home.objects[i].category,
+                home.receptacles[home.objects[i].receptacle].category,
+            )
+        })
         .collect();
     set.into_iter().collect()
 }
 
 /// Samples a start pose for `goal` in `home`, or `None` when no navigable cell is far enough.
-pub fn sample_start(home: &Home, geometry: &EpisodeGeometry, min_geodesic: f32, rng: &mut impl Rng) -> Option<Pose2> {
+pub fn sample_start(
+    home: &Home,
+    geometry: &EpisodeGeometry,
+    min_geodesic: f32,
+    rng: &mut impl Rng,
+) -> Option<Pose2> {
     let g = &home.nav.geometry;
     let cells: Vec<usize> = (0..g.len())
         .filter(|&i| {
@@ -38,11 +48,20 @@ pub fn sample_start(home: &Home, geometry: &EpisodeGeometry, min_geodesic: f32, 
         .collect();
     let &i = cells.choose(rng)?;
     let p = g.center(i / g.cols, i % g.cols);
-    Some(Pose2::new(p.x, p.y, rng.random_range(-std::f32::consts::PI..std::f32::consts::PI)))
+    Some(Pose2::new(
+        p.x,
+        p.y,
+        rng.random_range(-std::f32::consts::PI..std::f32::consts::PI),
+    ))
 }
 
 /// Draws one episode in `home` from `rng`, or `None` when the home has no usable goal.
-pub fn sample_episode(home: &Home, id: EpisodeId, config: &SimConfig, rng: &mut impl Rng) -> Option<Episode> {
+pub fn sample_episode(
+    home: &Home,
+    id: EpisodeId,
+    config: &SimConfig,
+    rng: &mut impl Rng,
+) -> Option<Episode> {
     let pairs = goal_pairs(home);
     let &(object, start_receptacle) = pairs.choose(rng)?;
     episode_for_pair(home, id, (object, start_receptacle), config, rng)
@@ -55,12 +74,26 @@ fn episode_for_pair(
     config: &SimConfig,
     rng: &mut impl Rng,
 ) -> Option<Episode> {
-    let others: Vec<_> = home.receptacle_categories().into_iter().filter(|&c| c != start_receptacle).collect();
+    let others: Vec<_> = home
+        .receptacle_categories()
+        .into_iter()
+        .filter(|&c| c != start_receptacle)
+        .collect();
     let goal_receptacle = *others.choose(rng)?;
-    let goal = Goal { object, start_receptacle, goal_receptacle };
+    let goal = Goal {
+        object,
+        start_receptacle,
+        goal_receptacle,
+    };
     let geometry = EpisodeGeometry::new(home, &goal);
     let start = sample_start(home, &geometry, config.episode.min_start_geodesic_m, rng)?;
-    Some(Episode { id, split: home.split, home: home.index, start, goal })
+    Some(Episode {
+        id,
+        split: home.split,
+        home: home.index,
+        start,
+        goal,
+    })
 }
 
 /// The fixed val set: 400 episodes, home k getting 400/12 (the first 400 mod 12 homes one more),
@@ -68,8 +101,9 @@ fn episode_for_pair(
 /// vary. Ids are 0..400 in home order.
 pub fn val_episodes(library: &HomeLibrary) -> SimResult<Vec<Episode>> {
     let homes = homes_in_split(Split::Val);
-    let per_home: Vec<u32> =
-        (0..homes).map(|k| VAL_EPISODES / homes + u32::from(k < VAL_EPISODES % homes)).collect();
+    let per_home: Vec<u32> = (0..homes)
+        .map(|k| VAL_EPISODES / homes + u32::from(k < VAL_EPISODES % homes))
+        .collect();
     let lists: Vec<SimResult<Vec<Episode>>> = (0..homes)
         .into_par_iter()
         .map(|k| {
@@ -85,7 +119,12 @@ pub fn val_episodes(library: &HomeLibrary) -> SimResult<Vec<Episode>> {
     Ok(out)
 }
 
-fn home_episodes(home: &Home, first_id: u32, n: u32, config: &SimConfig) -> SimResult<Vec<Episode>> {
+fn home_episodes(
+    home: &Home,
+    first_id: u32,
+    n: u32,
+    config: &SimConfig,
+) -> SimResult<Vec<Episode>> {
     let mut rng = ChaCha8Rng::seed_from_u64(home.seed ^ 0x6570_6973_6f64_6573);
     let mut pairs = goal_pairs(home);
     pairs.shuffle(&mut rng);
@@ -95,7 +134,10 @@ fn home_episodes(home: &Home, first_id: u32, n: u32, config: &SimConfig) -> SimR
         if pairs.is_empty() || tries > 20 * n as usize {
             return Err(SimError::Episode {
                 episode: first_id + out.len() as u32,
-                message: format!("home {} of {} has too few usable goals", home.index, home.split),
+                message: format!(
+                    "home {} of {} has too few usable goals",
+                    home.index, home.split
+                ),
             });
         }
         let pair = pairs[tries % pairs.len()];
@@ -120,5 +162,8 @@ pub fn train_episode(library: &HomeLibrary, seed: u64, k: u64) -> SimResult<Epis
             return Ok(e);
         }
     }
-    Err(SimError::Episode { episode: k as u32, message: "no training home gave a usable episode".into() })
+    Err(SimError::Episode {
+        episode: k as u32,
+        message: "no training home gave a usable episode".into(),
+    })
 }

@@ -37,7 +37,8 @@ fn snap(v: f32) -> f32 {
 /// Generates a floor plan, or `None` when this draw left some room without a door (the caller
 /// draws again).
 pub fn generate_floor_plan(rng: &mut impl Rng) -> Option<FloorPlan> {
-    let area: f32 = rng.random_range(100.0..300.0);
+    // Drawn 2 m^2 inside 100-300 m^2 so that snapping the sides to 5 cm keeps it in range.
+    let area: f32 = rng.random_range(102.0..298.0);
     let aspect: f32 = rng.random_range(1.0..1.7);
     let w = snap((area * aspect).sqrt());
     let h = snap(area / w);
@@ -50,7 +51,12 @@ pub fn generate_floor_plan(rng: &mut impl Rng) -> Option<FloorPlan> {
     let rooms = assign_kinds(&rects);
     let doors = place_doors(&rooms, rng)?;
     let walls = build_walls(footprint, &rooms, &doors);
-    Some(FloorPlan { footprint, rooms, doors, walls })
+    Some(FloorPlan {
+        footprint,
+        rooms,
+        doors,
+        walls,
+    })
 }
 
 /// Splits the largest splittable rectangle along its longer side until `wanted` rectangles exist.
@@ -74,16 +80,26 @@ fn partition(footprint: Rect, wanted: usize, rng: &mut impl Rng) -> Vec<Rect> {
         let cut = snap(rng.random_range(lo..=hi.max(lo)));
         let (a, b) = if along_x {
             let x = r.min.x + cut;
-            (Rect::new(r.min, Vec2::new(x, r.max.y)), Rect::new(Vec2::new(x, r.min.y), r.max))
+            (
+                Rect::new(r.min, Vec2::new(x, r.max.y)),
+                Rect::new(Vec2::new(x, r.min.y), r.max),
+            )
         } else {
             let y = r.min.y + cut;
-            (Rect::new(r.min, Vec2::new(r.max.x, y)), Rect::new(Vec2::new(r.min.x, y), r.max))
+            (
+                Rect::new(r.min, Vec2::new(r.max.x, y)),
+                Rect::new(Vec2::new(r.min.x, y), r.max),
+            )
         };
         rects.push(a);
         rects.push(b);
     }
     // Canonical order (by position) so the result does not depend on the split order.
-    rects.sort_by(|a, b| (a.min.y, a.min.x).partial_cmp(&(b.min.y, b.min.x)).unwrap_or(std::cmp::Ordering::Equal));
+    rects.sort_by(|a, b| {
+        (a.min.y, a.min.x)
+            .partial_cmp(&(b.min.y, b.min.x))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     rects
 }
 
@@ -117,7 +133,11 @@ fn assign_kinds(rects: &[Rect]) -> Vec<Room> {
             }
         };
     }
-    rects.iter().zip(kinds).map(|(&rect, kind)| Room { kind, rect }).collect()
+    rects
+        .iter()
+        .zip(kinds)
+        .map(|(&rect, kind)| Room { kind, rect })
+        .collect()
 }
 
 /// A wall segment two rooms share: `(along_y, line, start, end)`.
@@ -173,11 +193,18 @@ fn place_doors(rooms: &[Room], rng: &mut impl Rng) -> Option<Vec<Door>> {
             parent[ri] = rj;
             let width = rng.random_range(0.9..=1.2);
             let start = snap(rng.random_range(s + 0.2..=(e - 0.2 - width).max(s + 0.2)));
-            doors.push(Door { rooms: (i, j), along_y, line, span: (start, start + width) });
+            doors.push(Door {
+                rooms: (i, j),
+                along_y,
+                line,
+                span: (start, start + width),
+            });
         }
     }
     let root = find(&mut parent, 0);
-    (0..rooms.len()).all(|i| find(&mut parent, i) == root).then_some(doors)
+    (0..rooms.len())
+        .all(|i| find(&mut parent, i) == root)
+        .then_some(doors)
 }
 
 /// Every room draws its low-x and low-y walls, plus its high sides on the outer boundary, so each
@@ -186,7 +213,10 @@ fn build_walls(footprint: Rect, rooms: &[Room], doors: &[Door]) -> Vec<Cuboid> {
     let eps = 1e-3;
     let mut walls = Vec::new();
     for r in rooms.iter().map(|r| r.rect) {
-        let mut sides = vec![(true, r.min.x, r.min.y, r.max.y), (false, r.min.y, r.min.x, r.max.x)];
+        let mut sides = vec![
+            (true, r.min.x, r.min.y, r.max.y),
+            (false, r.min.y, r.min.x, r.max.x),
+        ];
         if (r.max.x - footprint.max.x).abs() < eps {
             sides.push((true, r.max.x, r.min.y, r.max.y));
         }
@@ -196,12 +226,20 @@ fn build_walls(footprint: Rect, rooms: &[Room], doors: &[Door]) -> Vec<Cuboid> {
         for (along_y, line, s, e) in sides {
             let mut cuts: Vec<(f32, f32)> = doors
                 .iter()
-                .filter(|d| d.along_y == along_y && (d.line - line).abs() < eps && d.span.1 > s && d.span.0 < e)
+                .filter(|d| {
+                    d.along_y == along_y
+                        && (d.line - line).abs() < eps
+                        && d.span.1 > s
+                        && d.span.0 < e
+                })
                 .map(|d| d.span)
                 .collect();
             cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut from = s - 0.5 * WALL_THICKNESS;
-            for (a, b) in cuts.into_iter().chain([(e + 0.5 * WALL_THICKNESS, f32::INFINITY)]) {
+            for (a, b) in cuts
+                .into_iter()
+                .chain([(e + 0.5 * WALL_THICKNESS, f32::INFINITY)])
+            {
                 if a > from + 1e-4 {
                     walls.push(wall_box(along_y, line, from, a));
                 }
@@ -215,8 +253,14 @@ fn build_walls(footprint: Rect, rooms: &[Room], doors: &[Door]) -> Vec<Cuboid> {
 fn wall_box(along_y: bool, line: f32, a: f32, b: f32) -> Cuboid {
     let t = 0.5 * WALL_THICKNESS;
     if along_y {
-        Cuboid::new(Vec3::new(line - t, a, 0.0), Vec3::new(line + t, b, WALL_HEIGHT))
+        Cuboid::new(
+            Vec3::new(line - t, a, 0.0),
+            Vec3::new(line + t, b, WALL_HEIGHT),
+        )
     } else {
-        Cuboid::new(Vec3::new(a, line - t, 0.0), Vec3::new(b, line + t, WALL_HEIGHT))
+        Cuboid::new(
+            Vec3::new(a, line - t, 0.0),
+            Vec3::new(b, line + t, WALL_HEIGHT),
+        )
     }
 }

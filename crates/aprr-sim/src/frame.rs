@@ -17,7 +17,11 @@ pub struct InstanceImage {
 impl InstanceImage {
     /// An image of [`InstanceId::NONE`].
     pub fn new(height: usize, width: usize) -> Self {
-        Self { height, width, data: vec![InstanceId::NONE; height * width] }
+        Self {
+            height,
+            width,
+            data: vec![InstanceId::NONE; height * width],
+        }
     }
 
     /// Number of pixels showing `id`.

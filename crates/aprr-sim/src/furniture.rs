@@ -61,17 +61,33 @@ impl Placement {
     pub fn local_rect(&self, u0: f32, u1: f32, v0: f32, v1: f32) -> Rect {
         let r = &self.rect;
         let (a, b) = match self.facing {
-            Facing::PosY => (Vec2::new(r.min.x + u0, r.min.y + v0), Vec2::new(r.min.x + u1, r.min.y + v1)),
-            Facing::NegY => (Vec2::new(r.min.x + u0, r.max.y - v1), Vec2::new(r.min.x + u1, r.max.y - v0)),
-            Facing::PosX => (Vec2::new(r.min.x + v0, r.min.y + u0), Vec2::new(r.min.x + v1, r.min.y + u1)),
-            Facing::NegX => (Vec2::new(r.max.x - v1, r.min.y + u0), Vec2::new(r.max.x - v0, r.min.y + u1)),
+            Facing::PosY => (
+                Vec2::new(r.min.x + u0, r.min.y + v0),
+                Vec2::new(r.min.x + u1, r.min.y + v1),
+            ),
+            Facing::NegY => (
+                Vec2::new(r.min.x + u0, r.max.y - v1),
+                Vec2::new(r.min.x + u1, r.max.y - v0),
+            ),
+            Facing::PosX => (
+                Vec2::new(r.min.x + v0, r.min.y + u0),
+                Vec2::new(r.min.x + v1, r.min.y + u1),
+            ),
+            Facing::NegX => (
+                Vec2::new(r.max.x - v1, r.min.y + u0),
+                Vec2::new(r.max.x - v0, r.min.y + u1),
+            ),
         };
         Rect::new(a.min(b), a.max(b))
     }
 
     /// World box of the local box `[u0, u1] x [v0, v1] x [z0, z1]` (m).
     pub fn local_box(&self, u: (f32, f32), v: (f32, f32), z: (f32, f32)) -> Shape {
-        Shape::Cuboid(Cuboid::on_rect(self.local_rect(u.0, u.1, v.0, v.1), z.0, z.1))
+        Shape::Cuboid(Cuboid::on_rect(
+            self.local_rect(u.0, u.1, v.0, v.1),
+            z.0,
+            z.1,
+        ))
     }
 }
 
@@ -100,7 +116,9 @@ pub fn sample_dims(cat: ReceptacleCategory, room: RoomKind, rng: &mut impl Rng) 
     let mut r = |lo: f32, hi: f32| rng.random_range(lo..=hi);
     let (w, d, h) = match (cat.name(), room) {
         ("table", RoomKind::Living) => (r(0.9, 1.3), r(0.5, 0.7), r(0.42, 0.48)),
-        ("table", RoomKind::Office | RoomKind::Bedroom) => (r(1.1, 1.5), r(0.6, 0.75), r(0.73, 0.76)),
+        ("table", RoomKind::Office | RoomKind::Bedroom) => {
+            (r(1.1, 1.5), r(0.6, 0.75), r(0.73, 0.76))
+        }
         ("table", _) => (r(1.2, 1.8), r(0.8, 1.0), r(0.73, 0.77)),
         ("stand", RoomKind::Living) => (r(1.2, 1.8), r(0.4, 0.45), r(0.5, 0.6)),
         ("stand", _) => (r(0.45, 0.6), r(0.38, 0.45), r(0.5, 0.65)),
@@ -129,7 +147,12 @@ pub fn sample_dims(cat: ReceptacleCategory, room: RoomKind, rng: &mut impl Rng) 
 }
 
 /// Builds the model of `cat` with size `dims` (width, depth, height; m) at `p`.
-pub fn build_receptacle(cat: ReceptacleCategory, p: &Placement, dims: Vec3, rng: &mut impl Rng) -> ReceptacleModel {
+pub fn build_receptacle(
+    cat: ReceptacleCategory,
+    p: &Placement,
+    dims: Vec3,
+    rng: &mut impl Rng,
+) -> ReceptacleModel {
     let (w, d, h) = (dims.x, dims.y, dims.z);
     let mut m = ReceptacleModel::default();
     match cat.name() {
@@ -142,21 +165,35 @@ pub fn build_receptacle(cat: ReceptacleCategory, p: &Placement, dims: Vec3, rng:
             m.surfaces.push(surface(p, w, d, 0.31, h - 0.03 - 0.31));
         }
         "shelves" | "shoe_rack" => {
-            let levels = if cat.name() == "shelves" { rng.random_range(3..=4) } else { rng.random_range(2..=3) };
+            let levels = if cat.name() == "shelves" {
+                rng.random_range(3..=4)
+            } else {
+                rng.random_range(2..=3)
+            };
             shelving(&mut m, p, w, d, h, levels);
         }
         "couch" => {
             let (arm, back, seat) = (0.15, 0.22, 0.42);
             m.parts.push(p.local_box((0.0, w), (0.0, d), (0.0, seat)));
             m.parts.push(p.local_box((0.0, w), (0.0, back), (seat, h)));
-            m.parts.push(p.local_box((0.0, arm), (back, d), (seat, 0.62)));
-            m.parts.push(p.local_box((w - arm, w), (back, d), (seat, 0.62)));
-            m.surfaces.push(Surface { rect: p.local_rect(arm, w - arm, back, d), z: seat, clearance: 1.0 });
+            m.parts
+                .push(p.local_box((0.0, arm), (back, d), (seat, 0.62)));
+            m.parts
+                .push(p.local_box((w - arm, w), (back, d), (seat, 0.62)));
+            m.surfaces.push(Surface {
+                rect: p.local_rect(arm, w - arm, back, d),
+                z: seat,
+                clearance: 1.0,
+            });
         }
         "bed" => {
             m.parts.push(p.local_box((0.0, w), (0.08, d), (0.0, h)));
             m.parts.push(p.local_box((0.0, w), (0.0, 0.08), (0.0, 1.0)));
-            m.surfaces.push(Surface { rect: p.local_rect(0.0, w, 0.3, d), z: h, clearance: 1.0 });
+            m.surfaces.push(Surface {
+                rect: p.local_rect(0.0, w, 0.3, d),
+                z: h,
+                clearance: 1.0,
+            });
         }
         "bathtub" => {
             let t = 0.08;
@@ -165,28 +202,56 @@ pub fn build_receptacle(cat: ReceptacleCategory, p: &Placement, dims: Vec3, rng:
             m.parts.push(p.local_box((0.0, w), (d - t, d), (0.15, h)));
             m.parts.push(p.local_box((0.0, t), (t, d - t), (0.15, h)));
             m.parts.push(p.local_box((w - t, w), (t, d - t), (0.15, h)));
-            m.surfaces.push(Surface { rect: p.local_rect(t, w - t, t, d - t), z: 0.15, clearance: 1.0 });
+            m.surfaces.push(Surface {
+                rect: p.local_rect(t, w - t, t, d - t),
+                z: 0.15,
+                clearance: 1.0,
+            });
         }
         "toilet" => {
-            m.parts.push(p.local_box((0.02, w - 0.02), (0.18, d), (0.0, 0.42)));
+            m.parts
+                .push(p.local_box((0.02, w - 0.02), (0.18, d), (0.0, 0.42)));
             m.parts.push(p.local_box((0.0, w), (0.0, 0.2), (0.0, h)));
-            m.surfaces.push(Surface { rect: p.local_rect(0.0, w, 0.0, 0.2), z: h, clearance: 1.0 });
+            m.surfaces.push(Surface {
+                rect: p.local_rect(0.0, w, 0.0, 0.2),
+                z: h,
+                clearance: 1.0,
+            });
         }
         "chair" => {
             let seat = 0.45;
             legs(&mut m, p, w, d, seat - 0.04);
-            m.parts.push(p.local_box((0.0, w), (0.0, d), (seat - 0.04, seat)));
+            m.parts
+                .push(p.local_box((0.0, w), (0.0, d), (seat - 0.04, seat)));
             m.parts.push(p.local_box((0.0, w), (0.0, 0.05), (seat, h)));
-            m.surfaces.push(Surface { rect: p.local_rect(0.0, w, 0.05, d), z: seat, clearance: 1.0 });
+            m.surfaces.push(Surface {
+                rect: p.local_rect(0.0, w, 0.05, d),
+                z: seat,
+                clearance: 1.0,
+            });
         }
         "stool" | "hamper" => {
             let c = p.rect.center();
             let r = 0.5 * w.min(d);
             let body = if cat.name() == "stool" { 0.6 * r } else { r };
-            m.parts.push(Shape::Cylinder(Cylinder { center: c, radius: body, z0: 0.0, z1: h - 0.04 }));
-            m.parts.push(Shape::Cylinder(Cylinder { center: c, radius: r, z0: h - 0.04, z1: h }));
+            m.parts.push(Shape::Cylinder(Cylinder {
+                center: c,
+                radius: body,
+                z0: 0.0,
+                z1: h - 0.04,
+            }));
+            m.parts.push(Shape::Cylinder(Cylinder {
+                center: c,
+                radius: r,
+                z0: h - 0.04,
+                z1: h,
+            }));
             let s = r * std::f32::consts::FRAC_1_SQRT_2;
-            m.surfaces.push(Surface { rect: Rect::from_center(c, Vec2::splat(2.0 * s)), z: h, clearance: 1.0 });
+            m.surfaces.push(Surface {
+                rect: Rect::from_center(c, Vec2::splat(2.0 * s)),
+                z: h,
+                clearance: 1.0,
+            });
         }
         "wardrobe" => {
             // Too tall for anything on top to be seen from the 1.31 m camera: no surfaces.
@@ -203,19 +268,25 @@ pub fn build_receptacle(cat: ReceptacleCategory, p: &Placement, dims: Vec3, rng:
 }
 
 fn surface(p: &Placement, w: f32, d: f32, z: f32, clearance: f32) -> Surface {
-    Surface { rect: p.local_rect(0.0, w, 0.0, d), z, clearance }
+    Surface {
+        rect: p.local_rect(0.0, w, 0.0, d),
+        z,
+        clearance,
+    }
 }
 
 fn legs(m: &mut ReceptacleModel, p: &Placement, w: f32, d: f32, top: f32) {
     let s = 0.05;
     for (u, v) in [(0.0, 0.0), (w - s, 0.0), (0.0, d - s), (w - s, d - s)] {
-        m.parts.push(p.local_box((u, u + s), (v, v + s), (0.0, top)));
+        m.parts
+            .push(p.local_box((u, u + s), (v, v + s), (0.0, top)));
     }
 }
 
 fn slab_on_legs(m: &mut ReceptacleModel, p: &Placement, w: f32, d: f32, h: f32, thick: f32) {
     legs(m, p, w, d, h - thick);
-    m.parts.push(p.local_box((0.0, w), (0.0, d), (h - thick, h)));
+    m.parts
+        .push(p.local_box((0.0, w), (0.0, d), (h - thick, h)));
     m.surfaces.push(surface(p, w, d, h, 1.0));
 }
 
@@ -225,12 +296,18 @@ fn shelving(m: &mut ReceptacleModel, p: &Placement, w: f32, d: f32, h: f32, leve
     let (t, side) = (0.02, 0.02);
     m.parts.push(p.local_box((0.0, side), (0.0, d), (0.0, h)));
     m.parts.push(p.local_box((w - side, w), (0.0, d), (0.0, h)));
-    m.parts.push(p.local_box((side, w - side), (0.0, 0.015), (0.0, h)));
+    m.parts
+        .push(p.local_box((side, w - side), (0.0, 0.015), (0.0, h)));
     let step = (h - 0.05) / (levels - 1) as f32;
     for k in 0..levels {
         let z = 0.05 + k as f32 * step;
-        m.parts.push(p.local_box((side, w - side), (0.015, d), (z - t, z)));
+        m.parts
+            .push(p.local_box((side, w - side), (0.015, d), (z - t, z)));
         let clearance = if k + 1 < levels { step - t } else { 1.0 };
-        m.surfaces.push(Surface { rect: p.local_rect(side, w - side, 0.015, d), z, clearance });
+        m.surfaces.push(Surface {
+            rect: p.local_rect(side, w - side, 0.015, d),
+            z,
+            clearance,
+        });
     }
 }

@@ -116,6 +116,10 @@ impl Home {
         self.nav.memory_bytes()
             + self.scene.solids.len() * size_of::<crate::scene::Solid>()
             + self.scene.instances.len() * size_of::<crate::scene::Instance>()
-            + self.viewpoints.iter().map(|v| v.len() * size_of::<Viewpoint>()).sum::<usize>()
+            + self
+                .viewpoints
+                .iter()
+                .map(|v| v.len() * size_of::<Viewpoint>())
+                .sum::<usize>()
     }
 }

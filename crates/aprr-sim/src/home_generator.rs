@@ -61,7 +61,11 @@ fn splitmix64(mut z: u64) -> u64 {
 pub fn generate_home(split: Split, index: u32, config: &SimConfig) -> SimResult<Home> {
     let count = homes_in_split(split);
     if index >= count {
-        return Err(SimError::HomeOutOfRange { split: split.name().into(), index, count });
+        return Err(SimError::HomeOutOfRange {
+            split: split.name().into(),
+            index,
+            count,
+        });
     }
     for attempt in 0..MAX_ATTEMPTS {
         let seed = home_seed(split, index, attempt);
@@ -69,17 +73,30 @@ pub fn generate_home(split: Split, index: u32, config: &SimConfig) -> SimResult<
             return Ok(home);
         }
     }
-    Err(SimError::Generation { split: split.name().into(), index, attempts: MAX_ATTEMPTS })
+    Err(SimError::Generation {
+        split: split.name().into(),
+        index,
+        attempts: MAX_ATTEMPTS,
+    })
 }
 
-fn try_generate(split: Split, index: u32, seed: u64, config: &SimConfig) -> Option<Home> {
+/// Generates a home from an explicit seed, or `None` when this seed's draw is rejected (a room
+/// cut off, no doors). `generate_home` walks attempts of the home's seed stream through this.
+pub fn try_generate(split: Split, index: u32, seed: u64, config: &SimConfig) -> Option<Home> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let plan = generate_floor_plan(&mut rng)?;
     let mut scene = Scene::new();
     add_walls(&mut scene, &plan, &mut rng);
     let mut receptacles = Vec::new();
     for (room_index, room) in plan.rooms.iter().enumerate() {
-        furnish_room(&mut scene, &mut receptacles, &plan, room_index, room, &mut rng);
+        furnish_room(
+            &mut scene,
+            &mut receptacles,
+            &plan,
+            room_index,
+            room,
+            &mut rng,
+        );
     }
     let objects = place_objects(&mut scene, &receptacles, &plan.rooms, &mut rng);
     let nav = NavGrid::build(
@@ -119,17 +136,13 @@ fn add_walls(scene: &mut Scene, plan: &FloorPlan, rng: &mut impl Rng) {
 
 /// The main navigable region (largest component), if every room opens onto it.
 fn validate_rooms(nav: &NavGrid, rooms: &[Room]) -> Option<u32> {
-    let mut sizes = std::collections::BTreeMap::<u32, usize>::new();
-    for (i, &n) in nav.navigable.iter().enumerate() {
-        if n {
-            *sizes.entry(nav.component[i]).or_default() += 1;
-        }
-    }
-    let main = sizes.iter().max_by_key(|(label, n)| (**n, std::cmp::Reverse(**label)))?.0.to_owned();
+    let main = nav.largest_component()?;
     let g = &nav.geometry;
     for room in rooms {
         let cells = (0..g.len())
-            .filter(|&i| nav.component[i] == main && room.rect.contains(g.center(i / g.cols, i % g.cols)))
+            .filter(|&i| {
+                nav.component[i] == main && room.rect.contains(g.center(i / g.cols, i % g.cols))
+            })
             .count();
         if cells < MIN_ROOM_CELLS {
             return None;
@@ -161,7 +174,12 @@ enum Layout {
 }
 
 fn item(category: &'static str, probability: f64, max_count: u32, layout: Layout) -> Item {
-    Item { category, probability, max_count, layout }
+    Item {
+        category,
+        probability,
+        max_count,
+        layout,
+    }
 }
 
 fn furnishing(kind: RoomKind) -> Vec<Item> {
@@ -233,7 +251,8 @@ fn furnishing(kind: RoomKind) -> Vec<Item> {
 
 fn cat(name: &str) -> ReceptacleCategory {
     // Only names of the OVMM receptacle list are used in `furnishing`; a test checks them all.
-    ReceptacleCategory::from_name(name).unwrap_or_else(|| panic!("{name} is not an OVMM receptacle"))
+    ReceptacleCategory::from_name(name)
+        .unwrap_or_else(|| panic!("{name} is not an OVMM receptacle"))
 }
 
 fn opposite(f: Facing) -> Facing {
@@ -256,7 +275,10 @@ impl RoomLayout {
     fn fits(&self, r: &Rect) -> bool {
         self.interior.contains_rect(r)
             && !self.keep_out.iter().any(|k| k.overlaps(r))
-            && self.occupied.iter().all(|o| rect_gap(o, r) >= FURNITURE_GAP)
+            && self
+                .occupied
+                .iter()
+                .all(|o| rect_gap(o, r) >= FURNITURE_GAP)
     }
 
     /// A footprint of `width` x `depth` (m) with its back against a random wall, if one fits.
@@ -269,7 +291,11 @@ impl RoomLayout {
             if free.x < 0.0 || free.y < 0.0 {
                 continue;
             }
-            let mut min = i.min + Vec2::new(rng.random_range(0.0..=free.x), rng.random_range(0.0..=free.y));
+            let mut min = i.min
+                + Vec2::new(
+                    rng.random_range(0.0..=free.x),
+                    rng.random_range(0.0..=free.y),
+                );
             match facing {
                 Facing::PosX => min.x = i.min.x,
                 Facing::NegX => min.x = i.max.x - size.x,
@@ -294,7 +320,11 @@ impl RoomLayout {
             if free.x < 0.0 || free.y < 0.0 {
                 continue;
             }
-            let min = inner.min + Vec2::new(rng.random_range(0.0..=free.x), rng.random_range(0.0..=free.y));
+            let min = inner.min
+                + Vec2::new(
+                    rng.random_range(0.0..=free.x),
+                    rng.random_range(0.0..=free.y),
+                );
             let rect = Rect::new(min, min + size);
             if self.fits(&rect) {
                 return Some(Placement { rect, facing });
@@ -324,8 +354,11 @@ fn furnish_room(
         .filter(|d| d.rooms.0 == room_index || d.rooms.1 == room_index)
         .map(|d| d.keep_out(DOOR_KEEP_OUT, 0.3))
         .collect();
-    let mut layout =
-        RoomLayout { interior: room.interior(crate::floor_plan::WALL_THICKNESS), occupied: Vec::new(), keep_out };
+    let mut layout = RoomLayout {
+        interior: room.interior(crate::floor_plan::WALL_THICKNESS),
+        occupied: Vec::new(),
+        keep_out,
+    };
     for it in furnishing(room.kind) {
         for _ in 0..it.max_count {
             if !rng.random_bool(it.probability) {
@@ -333,7 +366,11 @@ fn furnish_room(
             }
             let c = cat(it.category);
             let dims = sample_dims(c, room.kind, rng);
-            let mut add = |scene: &mut Scene, c: ReceptacleCategory, p: &Placement, dims: Vec3, rng: &mut ChaCha8Rng| {
+            let mut add = |scene: &mut Scene,
+                           c: ReceptacleCategory,
+                           p: &Placement,
+                           dims: Vec3,
+                           rng: &mut ChaCha8Rng| {
                 let model = build_receptacle(c, p, dims, rng);
                 push_receptacle(scene, out, c, room_index, p.rect, model, rng);
             };
@@ -354,13 +391,21 @@ fn furnish_room(
                 Layout::CenterWithChairs => {
                     let chair = 0.5;
                     if let Some(g) = layout.find_center_spot(dims.x, dims.y + 2.0 * chair, rng) {
-                        let table = Placement { rect: g.local_rect(0.0, dims.x, chair, chair + dims.y), facing: g.facing };
+                        let table = Placement {
+                            rect: g.local_rect(0.0, dims.x, chair, chair + dims.y),
+                            facing: g.facing,
+                        };
                         add(scene, c, &table, dims, &mut sub);
                         let per_side = ((dims.x / 0.6).floor() as usize).clamp(1, 3);
                         for k in 0..per_side {
                             let u = (k as f32 + 0.5) * dims.x / per_side as f32 - 0.225;
-                            for (v0, facing) in [(0.0, g.facing), (chair + dims.y + 0.05, opposite(g.facing))] {
-                                let p = Placement { rect: g.local_rect(u, u + 0.45, v0, v0 + 0.45), facing };
+                            for (v0, facing) in
+                                [(0.0, g.facing), (chair + dims.y + 0.05, opposite(g.facing))]
+                            {
+                                let p = Placement {
+                                    rect: g.local_rect(u, u + 0.45, v0, v0 + 0.45),
+                                    facing,
+                                };
                                 let cd = sample_dims(cat("chair"), room.kind, &mut sub);
                                 add(scene, cat("chair"), &p, cd, &mut sub);
                             }
@@ -371,7 +416,10 @@ fn furnish_room(
                 Layout::WallWithChair => {
                     let chair = 0.5;
                     if let Some(g) = layout.find_wall_spot(dims.x, dims.y + chair, rng) {
-                        let desk = Placement { rect: g.local_rect(0.0, dims.x, 0.0, dims.y), facing: g.facing };
+                        let desk = Placement {
+                            rect: g.local_rect(0.0, dims.x, 0.0, dims.y),
+                            facing: g.facing,
+                        };
                         add(scene, c, &desk, dims, &mut sub);
                         let u = 0.5 * dims.x - 0.225;
                         let p = Placement {
@@ -390,9 +438,18 @@ fn furnish_room(
                         let sink_dims = Vec3::new(sink_w, dims.y, dims.z - 0.04);
                         let left = Vec3::new(u0, dims.y, dims.z);
                         let right = Vec3::new(dims.x - u0 - sink_w, dims.y, dims.z);
-                        let pl = Placement { rect: g.local_rect(0.0, u0, 0.0, dims.y), facing: g.facing };
-                        let ps = Placement { rect: g.local_rect(u0, u0 + sink_w, 0.0, dims.y), facing: g.facing };
-                        let pr = Placement { rect: g.local_rect(u0 + sink_w, dims.x, 0.0, dims.y), facing: g.facing };
+                        let pl = Placement {
+                            rect: g.local_rect(0.0, u0, 0.0, dims.y),
+                            facing: g.facing,
+                        };
+                        let ps = Placement {
+                            rect: g.local_rect(u0, u0 + sink_w, 0.0, dims.y),
+                            facing: g.facing,
+                        };
+                        let pr = Placement {
+                            rect: g.local_rect(u0 + sink_w, dims.x, 0.0, dims.y),
+                            facing: g.facing,
+                        };
                         add(scene, c, &pl, left, &mut sub);
                         add(scene, cat("sink"), &ps, sink_dims, &mut sub);
                         if right.x > 0.05 {
@@ -423,12 +480,23 @@ fn push_receptacle(
     for part in model.parts {
         scene.add_solid(id, part);
     }
-    out.push(Receptacle { id, category, room, footprint, surfaces: model.surfaces });
+    out.push(Receptacle {
+        id,
+        category,
+        room,
+        footprint,
+        surfaces: model.surfaces,
+    });
 }
 
 /// Objects on every surface low enough to be seen: up to four per surface by its area, the
 /// category drawn with a threefold preference for the room's usual objects.
-fn place_objects(scene: &mut Scene, receptacles: &[Receptacle], rooms: &[Room], rng: &mut impl Rng) -> Vec<PlacedObject> {
+fn place_objects(
+    scene: &mut Scene,
+    receptacles: &[Receptacle],
+    rooms: &[Room],
+    rng: &mut impl Rng,
+) -> Vec<PlacedObject> {
     let mut objects = Vec::new();
     for (ri, rec) in receptacles.iter().enumerate() {
         let room = rooms[rec.room].kind;
@@ -441,7 +509,9 @@ fn place_objects(scene: &mut Scene, receptacles: &[Receptacle], rooms: &[Room], 
             let mut taken: Vec<Rect> = Vec::new();
             for _ in 0..n {
                 let spec = pick_spec(room, rng);
-                let Some((shape, footprint, h)) = fit_object(spec, s, &taken, rng) else { continue };
+                let Some((shape, footprint, h)) = fit_object(spec, s, &taken, rng) else {
+                    continue;
+                };
                 let category = spec.category();
                 let id = scene.add_instance(Instance {
                     kind: InstanceKind::Object(category),
@@ -479,7 +549,12 @@ fn pick_spec(room: RoomKind, rng: &mut impl Rng) -> &'static ObjectSpec {
 }
 
 /// Draws the object's size and a spot on the surface clear of `taken`; `None` when it does not fit.
-fn fit_object(spec: &ObjectSpec, s: &crate::furniture::Surface, taken: &[Rect], rng: &mut impl Rng) -> Option<(Shape, Rect, f32)> {
+fn fit_object(
+    spec: &ObjectSpec,
+    s: &crate::furniture::Surface,
+    taken: &[Rect],
+    rng: &mut impl Rng,
+) -> Option<(Shape, Rect, f32)> {
     let mut size = spec.size.map(|v| v * rng.random_range(0.85..1.15));
     let largest = size.iter().copied().fold(0.0, f32::max);
     if largest > 0.30 {
@@ -498,16 +573,23 @@ fn fit_object(spec: &ObjectSpec, s: &crate::furniture::Surface, taken: &[Rect], 
         return None;
     }
     for _ in 0..10 {
-        let min = free.min + Vec2::new(rng.random_range(0.0..=room.x), rng.random_range(0.0..=room.y));
+        let min = free.min
+            + Vec2::new(
+                rng.random_range(0.0..=room.x),
+                rng.random_range(0.0..=room.y),
+            );
         let fp = Rect::new(min, min + Vec2::new(w, d));
         if taken.iter().any(|t| t.grown(0.02).overlaps(&fp)) {
             continue;
         }
         let shape = match spec.shape {
             ObjectShape::Box => Shape::Cuboid(Cuboid::on_rect(fp, s.z, s.z + h)),
-            ObjectShape::Cylinder => {
-                Shape::Cylinder(Cylinder { center: fp.center(), radius: 0.5 * w.min(d), z0: s.z, z1: s.z + h })
-            }
+            ObjectShape::Cylinder => Shape::Cylinder(Cylinder {
+                center: fp.center(),
+                radius: 0.5 * w.min(d),
+                z0: s.z,
+                z1: s.z + h,
+            }),
         };
         return Some((shape, fp, h));
     }
@@ -534,7 +616,11 @@ mod tests {
             RoomKind::Office,
             RoomKind::Hallway,
         ];
-        let mut seen: Vec<&str> = kinds.iter().flat_map(|&k| furnishing(k)).map(|i| i.category).collect();
+        let mut seen: Vec<&str> = kinds
+            .iter()
+            .flat_map(|&k| furnishing(k))
+            .map(|i| i.category)
+            .collect();
         seen.extend(["chair", "sink"]);
         for name in &seen {
             assert!(ReceptacleCategory::from_name(name).is_some(), "{name}");

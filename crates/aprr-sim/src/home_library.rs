@@ -19,7 +19,11 @@ impl HomeLibrary {
     /// An empty library; homes are generated with `config` when first asked for.
     pub fn new(config: SimConfig) -> Self {
         let slots = |s| (0..homes_in_split(s)).map(|_| OnceLock::new()).collect();
-        Self { train: slots(Split::Train), val: slots(Split::Val), config }
+        Self {
+            train: slots(Split::Train),
+            val: slots(Split::Val),
+            config,
+        }
     }
 
     /// The configuration homes are generated with.
@@ -36,9 +40,17 @@ impl HomeLibrary {
         let count = slots.len() as u32;
         let slot = slots
             .get(index as usize)
-            .ok_or_else(|| SimError::HomeOutOfRange { split: split.name().into(), index, count })?;
+            .ok_or_else(|| SimError::HomeOutOfRange {
+                split: split.name().into(),
+                index,
+                count,
+            })?;
         slot.get_or_init(|| generate_home(split, index, &self.config).ok().map(Arc::new))
             .clone()
-            .ok_or_else(|| SimError::Generation { split: split.name().into(), index, attempts: 0 })
+            .ok_or_else(|| SimError::Generation {
+                split: split.name().into(),
+                index,
+                attempts: 0,
+            })
     }
 }

@@ -7,6 +7,7 @@
 //! Agents receive only [`aprr_types::Observation`]; everything ground truth lives in
 //! [`Privileged`].
 
+mod ascii_home;
 mod camera;
 mod config;
 mod distance_transform;
@@ -33,13 +34,20 @@ mod shape;
 mod topdown;
 mod viewpoints;
 
+pub use ascii_home::home_from_ascii;
 pub use camera::Camera;
-pub use config::{CameraConfig, EpisodeConfig, MAX_IMAGE_SIDE, NavConfig, SimConfig, parse_resolution};
+pub use config::{
+    CameraConfig, EpisodeConfig, MAX_IMAGE_SIDE, NavConfig, SimConfig, parse_resolution,
+};
 pub use distance_transform::distance_to_blocked;
 pub use env::{EndReason, Env, GroundTruth, Privileged, StepResult};
 pub use episode::{Episode, EpisodeGeometry, GoalViewpoint};
-pub use episode_file::{EPISODE_FORMAT, EPISODE_FORMAT_VERSION, load_episodes, parse_episodes, save_episodes};
-pub use episode_sampler::{VAL_EPISODES, goal_pairs, sample_episode, sample_start, train_episode, val_episodes};
+pub use episode_file::{
+    EPISODE_FORMAT, EPISODE_FORMAT_VERSION, load_episodes, parse_episodes, save_episodes,
+};
+pub use episode_sampler::{
+    VAL_EPISODES, goal_pairs, sample_episode, sample_start, train_episode, val_episodes,
+};
 pub use error::{SimError, SimResult};
 pub use fast_marching::GeodesicField;
 pub use floor_plan::{FloorPlan, WALL_HEIGHT, WALL_THICKNESS};
@@ -47,7 +55,9 @@ pub use frame::{Frame, InstanceImage};
 pub use furniture::{Facing, Placement, Surface};
 pub use grid::GridGeometry;
 pub use home::{GENERATOR_VERSION, Home, PlacedObject, Receptacle, Viewpoint};
-pub use home_generator::{generate_home, home_seed, homes_in_split, object_categories_used};
+pub use home_generator::{
+    generate_home, home_seed, homes_in_split, object_categories_used, try_generate,
+};
 pub use home_library::HomeLibrary;
 pub use nav_grid::NavGrid;
 pub use object_catalog::{OBJECT_CATALOG, ObjectShape, ObjectSpec};

@@ -39,27 +39,44 @@ impl NavGrid {
             .unwrap_or(Rect::new(Vec2::ZERO, Vec2::ZERO))
             .grown(2.0 * cell);
         let size = bounds.size() / cell;
-        let geometry =
-            GridGeometry { origin: bounds.min, cell, rows: size.y.ceil() as usize, cols: size.x.ceil() as usize };
+        let geometry = GridGeometry {
+            origin: bounds.min,
+            cell,
+            rows: size.y.ceil() as usize,
+            cols: size.x.ceil() as usize,
+        };
         let mut blocked = vec![true; geometry.len()];
         for r in floor {
             // Cells whose centre is on the floor are floor.
             for_cells(&geometry, r.grown(-0.5 * cell), |i| blocked[i] = false);
         }
-        for s in scene.solids.iter().filter(|s| s.shape.aabb().min.z < agent_height) {
+        for s in scene
+            .solids
+            .iter()
+            .filter(|s| s.shape.aabb().min.z < agent_height)
+        {
             rasterize(&geometry, &s.shape, &mut blocked);
         }
         let dist = distance_to_blocked(&blocked, geometry.rows, geometry.cols);
         let clearance: Vec<f32> = dist.iter().map(|d| (d - 0.5) * cell).collect();
         let navigable: Vec<bool> = clearance.iter().map(|&c| c >= radius).collect();
         let component = label_components(&geometry, &navigable);
-        Self { geometry, radius, blocked, clearance, navigable, component }
+        Self {
+            geometry,
+            radius,
+            blocked,
+            clearance,
+            navigable,
+            component,
+        }
     }
 
     /// Whether the agent's centre may be at `p` (m).
     #[inline]
     pub fn is_navigable(&self, p: Vec2) -> bool {
-        self.geometry.cell_of(p).is_some_and(|(r, c)| self.navigable[self.geometry.index(r, c)])
+        self.geometry
+            .cell_of(p)
+            .is_some_and(|(r, c)| self.navigable[self.geometry.index(r, c)])
     }
 
     /// Component label at `p`, if navigable.
@@ -72,8 +89,24 @@ impl NavGrid {
     /// Whether the straight segment `a -> b` keeps the agent on navigable cells, checked every
     /// half cell (the OVMM motion model rejects a colliding move whole).
     pub fn segment_is_free(&self, a: Vec2, b: Vec2) -> bool {
-        let n = ((b - a).length() / (0.5 * self.geometry.cell)).ceil().max(1.0) as usize;
+        let n = ((b - a).length() / (0.5 * self.geometry.cell))
+            .ceil()
+            .max(1.0) as usize;
         (0..=n).all(|k| self.is_navigable(a + (b - a) * (k as f32 / n as f32)))
+    }
+
+    /// Label of the largest navigable component (ties: the lowest label), if any cell is navigable.
+    pub fn largest_component(&self) -> Option<u32> {
+        let mut sizes = std::collections::BTreeMap::<u32, usize>::new();
+        for (i, &n) in self.navigable.iter().enumerate() {
+            if n {
+                *sizes.entry(self.component[i]).or_default() += 1;
+            }
+        }
+        sizes
+            .iter()
+            .max_by_key(|(label, n)| (**n, std::cmp::Reverse(**label)))
+            .map(|(l, _)| *l)
     }
 
     /// Bytes held by the grid's buffers.

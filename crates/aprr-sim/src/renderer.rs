@@ -55,7 +55,11 @@ impl Coverage {
 
     /// Fraction of the instance's silhouette that is not hidden by other solids (1 when unseen).
     pub fn visible_fraction(&self) -> f32 {
-        if self.unoccluded == 0 { 1.0 } else { self.visible as f32 / self.unoccluded as f32 }
+        if self.unoccluded == 0 {
+            1.0
+        } else {
+            self.visible as f32 / self.unoccluded as f32
+        }
     }
 }
 
@@ -102,7 +106,10 @@ impl Renderer {
         for ty in 0..h.div_ceil(TILE) {
             for tx in 0..tiles_x {
                 let tile = ty * tiles_x + tx;
-                let (a, b) = (self.tile_start[tile] as usize, self.tile_start[tile + 1] as usize);
+                let (a, b) = (
+                    self.tile_start[tile] as usize,
+                    self.tile_start[tile + 1] as usize,
+                );
                 self.render_tile(scene, camera, frame, (tx, ty), a..b);
             }
         }
@@ -110,27 +117,43 @@ impl Renderer {
 
     /// Pixel counts of instance `id` seen from `camera`: only the pixels of the instance's screen
     /// rectangle are traced.
-    pub fn instance_coverage(&mut self, scene: &Scene, camera: &Camera, id: InstanceId) -> Coverage {
+    pub fn instance_coverage(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        id: InstanceId,
+    ) -> Coverage {
         let total = (camera.height * camera.width) as u32;
         // Nothing farther than the instance's farthest corner can hide it.
         let far = scene
             .solids_of(id)
             .map(|s| {
                 let b = s.shape.aabb();
-                (b.min - camera.origin).abs().max((b.max - camera.origin).abs()).length()
+                (b.min - camera.origin)
+                    .abs()
+                    .max((b.max - camera.origin).abs())
+                    .length()
             })
             .fold(0.0, f32::max);
         self.prepare(scene, camera, far);
         let Some(rect) = self.instance_rect(scene, id) else {
-            return Coverage { visible: 0, unoccluded: 0, total };
+            return Coverage {
+                visible: 0,
+                unoccluded: 0,
+                total,
+            };
         };
         let mut list = std::mem::take(&mut self.scratch);
         list.clear();
         list.extend(
-            (0..self.prims.len() as u32).filter(|&i| rects_overlap(self.prims[i as usize].rect, rect)),
+            (0..self.prims.len() as u32)
+                .filter(|&i| rects_overlap(self.prims[i as usize].rect, rect)),
         );
-        let own: Vec<u32> =
-            list.iter().copied().filter(|&i| self.solid(scene, i).instance == id).collect();
+        let own: Vec<u32> = list
+            .iter()
+            .copied()
+            .filter(|&i| self.solid(scene, i).instance == id)
+            .collect();
         let (mut visible, mut unoccluded) = (0, 0);
         for r in rect[1] as usize..=rect[3] as usize {
             for c in rect[0] as usize..=rect[2] as usize {
@@ -145,7 +168,11 @@ impl Renderer {
             }
         }
         self.scratch = list;
-        Coverage { visible, unoccluded, total }
+        Coverage {
+            visible,
+            unoccluded,
+            total,
+        }
     }
 
     fn solid<'a>(&self, scene: &'a Scene, prim: u32) -> &'a Solid {
@@ -158,7 +185,14 @@ impl Renderer {
             .iter()
             .filter(|p| scene.solids[p.solid as usize].instance == id)
             .map(|p| p.rect)
-            .reduce(|a, b| [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])])
+            .reduce(|a, b| {
+                [
+                    a[0].min(b[0]),
+                    a[1].min(b[1]),
+                    a[2].max(b[2]),
+                    a[3].max(b[3]),
+                ]
+            })
     }
 
     /// Refreshes the ray table for the camera's resolution and builds the sorted, projected prims
@@ -168,7 +202,11 @@ impl Renderer {
         if self.key != key {
             self.key = key;
             self.dirs = (0..camera.height * camera.width)
-                .map(|i| camera.pixel_direction_camera(i / camera.width, i % camera.width).normalize())
+                .map(|i| {
+                    camera
+                        .pixel_direction_camera(i / camera.width, i % camera.width)
+                        .normalize()
+                })
                 .collect();
         }
         self.prims.clear();
@@ -181,10 +219,18 @@ impl Renderer {
             }
             if let Some(rect) = screen_rect(camera, b.min, b.max) {
                 let cylinder = matches!(solid.shape, Shape::Cylinder(_));
-                self.prims.push(Prim { rmin, rmax, near, solid: i as u32, cylinder, rect });
+                self.prims.push(Prim {
+                    rmin,
+                    rmax,
+                    near,
+                    solid: i as u32,
+                    cylinder,
+                    rect,
+                });
             }
         }
-        self.prims.sort_unstable_by(|a, b| a.near.total_cmp(&b.near).then(a.solid.cmp(&b.solid)));
+        self.prims
+            .sort_unstable_by(|a, b| a.near.total_cmp(&b.near).then(a.solid.cmp(&b.solid)));
     }
 
     /// Counting-sort of the prims into per-tile lists, each list nearest first.
@@ -200,7 +246,8 @@ impl Renderer {
             self.tile_start[t + 1] += self.tile_start[t];
         }
         self.tile_fill.clear();
-        self.tile_fill.extend_from_slice(&self.tile_start[..n_tiles]);
+        self.tile_fill
+            .extend_from_slice(&self.tile_start[..n_tiles]);
         self.tile_items.resize(self.tile_start[n_tiles] as usize, 0);
         for (i, p) in self.prims.iter().enumerate() {
             for_tiles(p.rect, tiles_x, |t| {
@@ -235,9 +282,15 @@ impl Renderer {
     #[inline(always)]
     fn trace(&self, scene: &Scene, o: Vec3, d: Vec3, list: &[u32]) -> Hit {
         let mut best = if d.z < 0.0 {
-            Hit { t: -o.z / d.z, solid: FLOOR_HIT }
+            Hit {
+                t: -o.z / d.z,
+                solid: FLOOR_HIT,
+            }
         } else {
-            Hit { t: f32::INFINITY, solid: NO_HIT }
+            Hit {
+                t: f32::INFINITY,
+                solid: NO_HIT,
+            }
         };
         let inv = d.recip();
         for &i in list {
@@ -245,7 +298,9 @@ impl Renderer {
             if p.near >= best.t {
                 break;
             }
-            let Some(mut t) = intersect_cuboid(p.rmin, p.rmax, inv) else { continue };
+            let Some(mut t) = intersect_cuboid(p.rmin, p.rmax, inv) else {
+                continue;
+            };
             if p.cylinder {
                 match scene.solids[p.solid as usize].shape.intersect(o, d, inv) {
                     Some(tc) => t = tc,
@@ -261,7 +316,16 @@ impl Renderer {
 
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn write_pixel(&self, scene: &Scene, camera: &Camera, frame: &mut Frame, p: usize, d: Vec3, dz: f32, hit: Hit) {
+    fn write_pixel(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        frame: &mut Frame,
+        p: usize,
+        d: Vec3,
+        dz: f32,
+        hit: Hit,
+    ) {
         if hit.solid == NO_HIT {
             frame.depth.data[p] = 0.0;
             frame.instances.data[p] = InstanceId::NONE;
@@ -326,7 +390,10 @@ fn screen_rect(camera: &Camera, min: Vec3, max: Vec3) -> Option<[u16; 4]> {
             if i & 4 == 0 { min.z } else { max.z },
         ))
     });
-    let (mut lo, mut hi) = ((f32::INFINITY, f32::INFINITY), (f32::NEG_INFINITY, f32::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        (f32::INFINITY, f32::INFINITY),
+        (f32::NEG_INFINITY, f32::NEG_INFINITY),
+    );
     let mut add = |q: Vec3| {
         let (c, r) = camera.project_camera(q);
         lo = (lo.0.min(c), lo.1.min(r));

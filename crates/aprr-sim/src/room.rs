@@ -76,9 +76,15 @@ impl Door {
     pub fn keep_out(&self, depth: f32, margin: f32) -> Rect {
         let (a, b) = (self.span.0 - margin, self.span.1 + margin);
         if self.along_y {
-            Rect::new(glam::Vec2::new(self.line - depth, a), glam::Vec2::new(self.line + depth, b))
+            Rect::new(
+                glam::Vec2::new(self.line - depth, a),
+                glam::Vec2::new(self.line + depth, b),
+            )
         } else {
-            Rect::new(glam::Vec2::new(a, self.line - depth), glam::Vec2::new(b, self.line + depth))
+            Rect::new(
+                glam::Vec2::new(a, self.line - depth),
+                glam::Vec2::new(b, self.line + depth),
+            )
         }
     }
 }

@@ -59,9 +59,20 @@ impl Scene {
 
     /// An empty scene holding only the floor.
     pub fn new() -> Self {
-        let none = Instance { kind: InstanceKind::Floor, color: [0, 0, 0], texture_freq: 0.0 };
-        let floor = Instance { kind: InstanceKind::Floor, color: [150, 130, 105], texture_freq: 2.0 };
-        Self { solids: Vec::new(), instances: vec![none, floor] }
+        let none = Instance {
+            kind: InstanceKind::Floor,
+            color: [0, 0, 0],
+            texture_freq: 0.0,
+        };
+        let floor = Instance {
+            kind: InstanceKind::Floor,
+            color: [150, 130, 105],
+            texture_freq: 2.0,
+        };
+        Self {
+            solids: Vec::new(),
+            instances: vec![none, floor],
+        }
     }
 
     /// Registers a new instance and returns its id.

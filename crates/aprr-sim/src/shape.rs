@@ -94,7 +94,10 @@ impl Rect {
 
     /// Whether `o` lies entirely inside this rectangle.
     pub fn contains_rect(&self, o: &Rect) -> bool {
-        o.min.x >= self.min.x && o.min.y >= self.min.y && o.max.x <= self.max.x && o.max.y <= self.max.y
+        o.min.x >= self.min.x
+            && o.min.y >= self.min.y
+            && o.max.x <= self.max.x
+            && o.max.y <= self.max.y
     }
 
     /// Whether point `p` lies inside (boundary included).
@@ -230,7 +233,10 @@ mod tests {
 
     #[test]
     fn ray_hits_box_face_at_known_distance() {
-        let b = Shape::Cuboid(Cuboid::new(Vec3::new(2.0, -1.0, 0.0), Vec3::new(3.0, 1.0, 2.0)));
+        let b = Shape::Cuboid(Cuboid::new(
+            Vec3::new(2.0, -1.0, 0.0),
+            Vec3::new(3.0, 1.0, 2.0),
+        ));
         let (o, d) = (Vec3::new(0.0, 0.0, 1.0), Vec3::X);
         let t = b.intersect(o, d, d.recip()).unwrap();
         assert!((t - 2.0).abs() < 1e-6);
@@ -240,11 +246,18 @@ mod tests {
 
     #[test]
     fn ray_hits_cylinder_side_and_cap() {
-        let c = Shape::Cylinder(Cylinder { center: Vec2::new(2.0, 0.0), radius: 0.5, z0: 0.0, z1: 1.0 });
+        let c = Shape::Cylinder(Cylinder {
+            center: Vec2::new(2.0, 0.0),
+            radius: 0.5,
+            z0: 0.0,
+            z1: 1.0,
+        });
         let (o, d) = (Vec3::new(0.0, 0.0, 0.5), Vec3::X);
         assert!((c.intersect(o, d, d.recip()).unwrap() - 1.5).abs() < 1e-6);
         let down = Vec3::NEG_Z;
-        let t = c.intersect(Vec3::new(2.0, 0.0, 3.0), down, down.recip()).unwrap();
+        let t = c
+            .intersect(Vec3::new(2.0, 0.0, 3.0), down, down.recip())
+            .unwrap();
         assert!((t - 2.0).abs() < 1e-6);
     }
 }

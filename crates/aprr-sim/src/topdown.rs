@@ -67,7 +67,10 @@ impl TopDown {
     /// Pixel of world point `p`.
     pub fn to_pixel(&self, p: Vec2) -> (i64, i64) {
         let q = (p - self.origin) * self.px_per_m;
-        (q.x.floor() as i64, self.image.height as i64 - 1 - q.y.floor() as i64)
+        (
+            q.x.floor() as i64,
+            self.image.height as i64 - 1 - q.y.floor() as i64,
+        )
     }
 
     fn put(&mut self, (x, y): (i64, i64), c: [u8; 3]) {

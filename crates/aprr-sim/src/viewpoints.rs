@@ -14,25 +14,40 @@ use rayon::prelude::*;
 pub fn compute_viewpoints(home: &Home, config: &EpisodeConfig) -> Vec<Vec<Viewpoint>> {
     home.objects
         .par_iter()
-        .map_init(Renderer::new, |renderer, o| object_viewpoints(home, o, config, renderer))
+        .map_init(Renderer::new, |renderer, o| {
+            object_viewpoints(home, o, config, renderer)
+        })
         .collect()
 }
 
 /// Viewpoints of one object.
-pub fn object_viewpoints(home: &Home, o: &PlacedObject, config: &EpisodeConfig, renderer: &mut Renderer) -> Vec<Viewpoint> {
+pub fn object_viewpoints(
+    home: &Home,
+    o: &PlacedObject,
+    config: &EpisodeConfig,
+    renderer: &mut Renderer,
+) -> Vec<Viewpoint> {
     // Coverage is always measured at the benchmark's 160x120, whatever the render resolution.
     let camera_config = CameraConfig::default();
     let step = config.viewpoint_grid_m;
     let reach = config.viewpoint_max_distance_m;
     let area = o.footprint.grown(reach);
-    let (i0, i1) = ((area.min.x / step).ceil() as i64, (area.max.x / step).floor() as i64);
-    let (j0, j1) = ((area.min.y / step).ceil() as i64, (area.max.y / step).floor() as i64);
+    let (i0, i1) = (
+        (area.min.x / step).ceil() as i64,
+        (area.max.x / step).floor() as i64,
+    );
+    let (j0, j1) = (
+        (area.min.y / step).ceil() as i64,
+        (area.max.y / step).floor() as i64,
+    );
     let target = o.center.truncate();
     let mut out = Vec::new();
     for j in j0..=j1 {
         for i in i0..=i1 {
             let p = Vec2::new(i as f32 * step, j as f32 * step);
-            if (p - target).length() > reach || home.nav.component_at(p) != Some(home.main_component) {
+            if (p - target).length() > reach
+                || home.nav.component_at(p) != Some(home.main_component)
+            {
                 continue;
             }
             let yaw = (target - p).to_angle();

@@ -60,7 +60,9 @@ impl FromStr for Action {
             .into_iter()
             .find(|a| a.name().eq_ignore_ascii_case(s))
             .ok_or_else(|| {
-                format!("unknown action `{s}`: expected STOP, MOVE_FORWARD, TURN_LEFT or TURN_RIGHT")
+                format!(
+                    "unknown action `{s}`: expected STOP, MOVE_FORWARD, TURN_LEFT or TURN_RIGHT"
+                )
             })
     }
 }

@@ -203,7 +203,10 @@ mod tests {
         for c in ObjectCategory::all() {
             assert_eq!(ObjectCategory::from_name(c.name()), Some(c));
         }
-        assert_eq!(ObjectCategory::from_name("cup").map(|c| c.name()), Some("cup"));
+        assert_eq!(
+            ObjectCategory::from_name("cup").map(|c| c.name()),
+            Some("cup")
+        );
         assert_eq!(ObjectCategory::from_name("unicorn"), None);
         assert_eq!(ReceptacleCategory::new(21), None);
     }

@@ -26,14 +26,22 @@ pub struct DepthImage {
 impl RgbImage {
     /// A black image.
     pub fn new(height: usize, width: usize) -> Self {
-        Self { height, width, data: vec![0; height * width * 3] }
+        Self {
+            height,
+            width,
+            data: vec![0; height * width * 3],
+        }
     }
 }
 
 impl DepthImage {
     /// An all-zero depth image.
     pub fn new(height: usize, width: usize) -> Self {
-        Self { height, width, data: vec![0.0; height * width] }
+        Self {
+            height,
+            width,
+            data: vec![0.0; height * width],
+        }
     }
 
     /// Depth at row `r`, column `c` (metres).

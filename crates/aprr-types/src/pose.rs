@@ -28,7 +28,11 @@ impl Pose2 {
     pub fn relative(&self, other: &Pose2) -> (f32, f32, f32) {
         let (dx, dy) = (other.x - self.x, other.y - self.y);
         let (s, c) = self.yaw.sin_cos();
-        (c * dx + s * dy, -s * dx + c * dy, wrap_angle(other.yaw - self.yaw))
+        (
+            c * dx + s * dy,
+            -s * dx + c * dy,
+            wrap_angle(other.yaw - self.yaw),
+        )
     }
 }
 

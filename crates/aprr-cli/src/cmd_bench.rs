@@ -57,6 +57,24 @@ struct SimReport {
     resets: u64,
     mean_reset_ms: f64,
     max_home_mb: f64,
+    peak_rss_mb: f64,
+}
+
+/// Peak resident memory of this process (MB), from /proc/self/status; 0 where unavailable.
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .map(str::to_owned)
+        })
+        .and_then(|l| {
+            l.split_whitespace()
+                .nth(1)
+                .and_then(|v| v.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -108,19 +126,21 @@ fn bench_sim(a: SimArgs) -> Result<()> {
         resets,
         mean_reset_ms: 1e3 * reset_s / resets.max(1) as f64,
         max_home_mb: mem / 1e6,
+        peak_rss_mb: peak_rss_mb(),
     };
     if a.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         println!(
-            "sim {}: {:.0} steps/s on {} thread(s) ({} steps, {} resets, {:.1} ms per reset, home + field {:.1} MB)",
+            "sim {}: {:.0} steps/s on {} thread(s) ({} steps, {} resets, {:.1} ms per reset, home + field {:.1} MB, peak RSS {:.0} MB)",
             report.resolution,
             report.steps_per_s,
             report.threads,
             report.steps,
             report.resets,
             report.mean_reset_ms,
-            report.max_home_mb
+            report.max_home_mb,
+            report.peak_rss_mb
         );
     }
     Ok(())

@@ -77,13 +77,13 @@ mod tests {
         let (rows, cols) = (13, 17);
         let blocked: Vec<bool> = (0..rows * cols).map(|i| (i * 7919) % 23 == 0).collect();
         let d = distance_to_blocked(&blocked, rows, cols);
-        for i in 0..rows * cols {
+        for (i, &di) in d.iter().enumerate() {
             let (r, c) = ((i / cols) as f32, (i % cols) as f32);
             let brute = (0..rows * cols)
                 .filter(|&j| blocked[j])
                 .map(|j| (((j / cols) as f32 - r).powi(2) + ((j % cols) as f32 - c).powi(2)).sqrt())
                 .fold(f32::INFINITY, f32::min);
-            assert!((d[i] - brute).abs() < 1e-4, "cell {i}: {} vs {brute}", d[i]);
+            assert!((di - brute).abs() < 1e-4, "cell {i}: {di} vs {brute}");
         }
     }
 }

@@ -125,19 +125,14 @@ fn seed_source(nav: &NavGrid, s: Vec2, distance: &mut [f32]) {
     }
 }
 
-/// The upwind term of one axis at cell `j`: `(alpha, v)` for `alpha (u - v)^2 / h^2`, from the
-/// smaller frozen neighbour along the axis; second order (`alpha = 9/4`, `v = (4 u1 - u2) / 3`)
-/// when the next cell beyond it is frozen and no larger (Sethian's second-order scheme).
-fn axis_term(
-    distance: &[f32],
-    frozen: &[bool],
-    j: usize,
-    step: usize,
-    lo_ok: bool,
-    lo2_ok: bool,
-    hi_ok: bool,
-    hi2_ok: bool,
-) -> Option<(f32, f32, f32)> {
+/// The neighbours of a cell on both sides of one axis: `(next, the one beyond)`, each `None` when
+/// outside the grid.
+type AxisNeighbours = [(Option<usize>, Option<usize>); 2];
+
+/// The upwind term of one axis at a cell: `(alpha, v, u1)` for `alpha (u - v)^2 / h^2`, from the
+/// smaller frozen neighbour `u1` along the axis; second order (`alpha = 9/4`,
+/// `v = (4 u1 - u2) / 3`) when the cell beyond it is frozen and no larger (Sethian's scheme).
+fn axis_term(distance: &[f32], frozen: &[bool], sides: AxisNeighbours) -> Option<(f32, f32, f32)> {
     let val = |i: usize| {
         if frozen[i] {
             distance[i]
@@ -146,23 +141,11 @@ fn axis_term(
         }
     };
     let mut best: Option<(f32, f32, f32)> = None;
-    for (ok, ok2, n1, n2) in [
-        (
-            lo_ok,
-            lo2_ok,
-            j.wrapping_sub(step),
-            j.wrapping_sub(2 * step),
-        ),
-        (hi_ok, hi2_ok, j + step, j + 2 * step),
-    ] {
-        if !ok {
+    for (n1, n2) in sides {
+        let Some(u1) = n1.map(val).filter(|u| u.is_finite()) else {
             continue;
-        }
-        let u1 = val(n1);
-        if !u1.is_finite() {
-            continue;
-        }
-        let term = match ok2.then(|| val(n2)) {
+        };
+        let term = match n2.map(val) {
             Some(u2) if u2 <= u1 => (2.25, (4.0 * u1 - u2) / 3.0, u1),
             _ => (1.0, u1, u1),
         };
@@ -176,36 +159,33 @@ fn axis_term(
 /// Upwind solution of |grad u| = 1 at cell `j` from its frozen neighbours (second order where
 /// the stencil allows, first order otherwise).
 fn eikonal_update(g: &GridGeometry, distance: &[f32], frozen: &[bool], j: usize) -> f32 {
-    let (r, c) = (j / g.cols, j % g.cols);
+    let (r, c, w) = (j / g.cols, j % g.cols, g.cols);
     let x = axis_term(
         distance,
         frozen,
-        j,
-        1,
-        c > 0,
-        c > 1,
-        c + 1 < g.cols,
-        c + 2 < g.cols,
+        [
+            ((c > 0).then(|| j - 1), (c > 1).then(|| j - 2)),
+            ((c + 1 < w).then_some(j + 1), (c + 2 < w).then_some(j + 2)),
+        ],
     );
     let y = axis_term(
         distance,
         frozen,
-        j,
-        g.cols,
-        r > 0,
-        r > 1,
-        r + 1 < g.rows,
-        r + 2 < g.rows,
+        [
+            ((r > 0).then(|| j - w), (r > 1).then(|| j - 2 * w)),
+            (
+                (r + 1 < g.rows).then_some(j + w),
+                (r + 2 < g.rows).then_some(j + 2 * w),
+            ),
+        ],
     );
     let h = g.cell;
     let one_axis = |(a, v, _): (f32, f32, f32)| v + h / a.sqrt();
     match (x, y) {
         (Some(tx), Some(ty)) => {
-            let (a, b, c) = (
-                tx.0 + ty.0,
-                -2.0 * (tx.0 * tx.1 + ty.0 * ty.1),
-                tx.0 * tx.1 * tx.1 + ty.0 * ty.1 * ty.1 - h * h,
-            );
+            let a = tx.0 + ty.0;
+            let b = -2.0 * (tx.0 * tx.1 + ty.0 * ty.1);
+            let c = tx.0 * tx.1 * tx.1 + ty.0 * ty.1 * ty.1 - h * h;
             let disc = b * b - 4.0 * a * c;
             let u = if disc >= 0.0 {
                 (-b + disc.sqrt()) / (2.0 * a)

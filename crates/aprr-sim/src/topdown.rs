@@ -84,9 +84,8 @@ impl TopDown {
         let (x, y) = self.to_pixel(p);
         if x >= 0 && y >= 0 && (x as usize) < self.image.width && (y as usize) < self.image.height {
             let i = 3 * (y as usize * self.image.width + x as usize);
-            for k in 0..3 {
-                let v = self.image.data[i + k] as f32 * (1.0 - a) + c[k] as f32 * a;
-                self.image.data[i + k] = v as u8;
+            for (px, ch) in self.image.data[i..i + 3].iter_mut().zip(c) {
+                *px = (*px as f32 * (1.0 - a) + ch as f32 * a) as u8;
             }
         }
     }

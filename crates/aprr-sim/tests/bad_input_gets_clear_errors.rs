@@ -91,3 +91,12 @@ fn bad_config_files_name_the_field() {
         .to_string();
     assert!(e.contains("/no/such/sim.toml"), "{e}");
 }
+
+#[test]
+fn the_shipped_config_file_holds_the_defaults() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/sim.toml");
+    assert_eq!(
+        SimConfig::from_toml_file(&path).unwrap(),
+        SimConfig::default()
+    );
+}

@@ -489,7 +489,7 @@ fn push_receptacle(
     });
 }
 
-/// Objects on every surface low enough to be seen: up to four per surface by its area, the
+/// Objects on every surface low enough to be seen: up to six per surface by its area, the
 /// category drawn with a threefold preference for the room's usual objects.
 fn place_objects(
     scene: &mut Scene,
@@ -504,7 +504,7 @@ fn place_objects(
             if s.z > MAX_SURFACE_Z || s.rect.area() < 0.02 {
                 continue;
             }
-            let max_n = ((s.rect.area() / 0.25).round() as u32).clamp(1, 4);
+            let max_n = ((s.rect.area() / 0.12).round() as u32).clamp(1, 6);
             let n = rng.random_range(0..=max_n);
             let mut taken: Vec<Rect> = Vec::new();
             for _ in 0..n {

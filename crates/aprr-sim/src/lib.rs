@@ -10,7 +10,6 @@
 mod ascii_home;
 mod camera;
 mod config;
-mod distance_transform;
 mod env;
 mod episode;
 mod episode_file;
@@ -20,7 +19,6 @@ mod fast_marching;
 mod floor_plan;
 mod frame;
 mod furniture;
-mod grid;
 mod home;
 mod home_generator;
 mod home_library;
@@ -34,12 +32,12 @@ mod shape;
 mod topdown;
 mod viewpoints;
 
+pub use aprr_grid::{GridGeometry, distance_to_blocked};
 pub use ascii_home::home_from_ascii;
 pub use camera::Camera;
 pub use config::{
     CameraConfig, EpisodeConfig, MAX_IMAGE_SIDE, NavConfig, SimConfig, parse_resolution,
 };
-pub use distance_transform::distance_to_blocked;
 pub use env::{EndReason, Env, GroundTruth, Privileged, StepResult};
 pub use episode::{Episode, EpisodeGeometry, GoalViewpoint};
 pub use episode_file::{
@@ -53,7 +51,6 @@ pub use fast_marching::GeodesicField;
 pub use floor_plan::{FloorPlan, WALL_HEIGHT, WALL_THICKNESS};
 pub use frame::{Frame, InstanceImage};
 pub use furniture::{Facing, Placement, Surface};
-pub use grid::GridGeometry;
 pub use home::{GENERATOR_VERSION, Home, PlacedObject, Receptacle, Viewpoint};
 pub use home_generator::{
     generate_home, home_seed, homes_in_split, object_categories_used, try_generate,

@@ -5,10 +5,9 @@
 //! when its clearance, the distance from its centre to the nearest blocked cell's edge, is at
 //! least the agent radius.
 
-use crate::distance_transform::distance_to_blocked;
-use crate::grid::GridGeometry;
 use crate::scene::Scene;
 use crate::shape::{Rect, Shape};
+use aprr_grid::{GridGeometry, distance_to_blocked};
 use glam::Vec2;
 
 /// Navigability of the floor for an agent of a given radius.

@@ -1,0 +1,10 @@
+//! Grid numerics shared by the simulator (navigable grid, geodesic fields) and the mapper
+//! (planner): grid geometry, an exact Euclidean distance transform and fast marching.
+
+mod distance_transform;
+mod fast_marching;
+mod grid;
+
+pub use distance_transform::distance_to_blocked;
+pub use fast_marching::{FastMarching, Seed};
+pub use grid::GridGeometry;

@@ -77,6 +77,8 @@ pub struct GroundTruth<'a> {
     pub scene: &'a Scene,
     /// Candidate instances of the episode's goal.
     pub candidates: &'a [InstanceId],
+    /// The camera the frame was rendered with (for silhouettes and projections).
+    pub camera: Camera,
 }
 
 struct Running {
@@ -247,6 +249,7 @@ impl Env {
             instances: &self.frame.instances,
             scene: &r.home.scene,
             candidates: &r.candidate_ids,
+            camera: Camera::from_agent(&self.config.camera, r.pose),
         })
     }
 

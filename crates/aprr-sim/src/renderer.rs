@@ -100,7 +100,7 @@ impl Renderer {
         if frame.depth.height != h || frame.depth.width != w {
             *frame = Frame::new(h, w);
         }
-        self.prepare(scene, camera, f32::INFINITY);
+        self.prepare(scene, camera, f32::INFINITY, None);
         self.bin_tiles(w, h);
         let tiles_x = w.div_ceil(TILE);
         for ty in 0..h.div_ceil(TILE) {
@@ -135,7 +135,7 @@ impl Renderer {
                     .length()
             })
             .fold(0.0, f32::max);
-        self.prepare(scene, camera, far);
+        self.prepare(scene, camera, far, None);
         let Some(rect) = self.instance_rect(scene, id) else {
             return Coverage {
                 visible: 0,
@@ -175,6 +175,27 @@ impl Renderer {
         }
     }
 
+    /// Pixels instance `id` would cover from `camera` with every other solid removed (its
+    /// silhouette), tracing only its own solids over its screen rectangle.
+    pub fn silhouette(&mut self, scene: &Scene, camera: &Camera, id: InstanceId) -> u32 {
+        self.prepare(scene, camera, f32::INFINITY, Some(id));
+        let Some(rect) = self.instance_rect(scene, id) else {
+            return 0;
+        };
+        let mut list = std::mem::take(&mut self.scratch);
+        list.clear();
+        list.extend(0..self.prims.len() as u32);
+        let mut n = 0;
+        for r in rect[1] as usize..=rect[3] as usize {
+            for c in rect[0] as usize..=rect[2] as usize {
+                let d = camera.to_world(self.dirs[r * camera.width + c]);
+                n += u32::from(self.trace(scene, camera.origin, d, &list).solid < FLOOR_HIT);
+            }
+        }
+        self.scratch = list;
+        n
+    }
+
     fn solid<'a>(&self, scene: &'a Scene, prim: u32) -> &'a Solid {
         &scene.solids[self.prims[prim as usize].solid as usize]
     }
@@ -197,7 +218,7 @@ impl Renderer {
 
     /// Refreshes the ray table for the camera's resolution and builds the sorted, projected prims
     /// of the solids nearer than `max_near` (m).
-    fn prepare(&mut self, scene: &Scene, camera: &Camera, max_near: f32) {
+    fn prepare(&mut self, scene: &Scene, camera: &Camera, max_near: f32, only: Option<InstanceId>) {
         let key = (camera.height, camera.width, camera.focal.to_bits());
         if self.key != key {
             self.key = key;
@@ -211,6 +232,9 @@ impl Renderer {
         }
         self.prims.clear();
         for (i, solid) in scene.solids.iter().enumerate() {
+            if only.is_some_and(|id| id != solid.instance) {
+                continue;
+            }
             let b = solid.shape.aabb();
             let (rmin, rmax) = (b.min - camera.origin, b.max - camera.origin);
             let near = Vec3::ZERO.clamp(rmin, rmax).length();

@@ -1,6 +1,7 @@
 //! `aprr`: the command line of the aprr system (episodes, render, bench).
 
 mod cmd_bench;
+mod cmd_calibrate;
 mod cmd_episodes;
 mod cmd_render;
 mod png;
@@ -24,6 +25,8 @@ enum Command {
     Render(cmd_render::Args),
     /// Speed benchmarks.
     Bench(cmd_bench::Args),
+    /// Recall and confidence curves of the simulated detector.
+    CalibrateDetector(cmd_calibrate::Args),
 }
 
 fn main() -> Result<()> {
@@ -32,5 +35,6 @@ fn main() -> Result<()> {
         Command::Episodes(a) => cmd_episodes::run(a),
         Command::Render(a) => cmd_render::run(a),
         Command::Bench(a) => cmd_bench::run(a),
+        Command::CalibrateDetector(a) => cmd_calibrate::run(a),
     }
 }

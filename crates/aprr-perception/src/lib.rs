@@ -8,6 +8,7 @@
 //! by tract). Only `gt` and `sim-detector` read the simulator's ground truth, and only through
 //! [`DetectorInput::truth`].
 
+mod calibration;
 mod detection;
 mod detector;
 mod error;
@@ -21,6 +22,7 @@ mod yolo_decode;
 #[cfg(feature = "onnx")]
 mod onnx_detector;
 
+pub use calibration::{Bin, Calibration, FRACTION_BINS, PIXEL_BINS, calibrate};
 pub use detection::{Detection, Detections, box_iou, mask_iou};
 pub use detector::{Detector, DetectorInput, PerceptionMode};
 pub use error::{PerceptionError, PerceptionResult};

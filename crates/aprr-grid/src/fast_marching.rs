@@ -40,6 +40,31 @@ impl FastMarching {
         max_distance: f32,
         distance: &mut Vec<f32>,
     ) {
+        self.run(g, passable, seeds, max_distance, None, distance);
+    }
+
+    /// As [`FastMarching::solve`], stopping as soon as `cell` is final: every cell nearer to the
+    /// seeds than `cell` is final then too (the rest are left at `INFINITY`).
+    pub fn solve_until(
+        &mut self,
+        g: &GridGeometry,
+        passable: &[bool],
+        seeds: &[Seed],
+        cell: usize,
+        distance: &mut Vec<f32>,
+    ) {
+        self.run(g, passable, seeds, f32::INFINITY, Some(cell), distance);
+    }
+
+    fn run(
+        &mut self,
+        g: &GridGeometry,
+        passable: &[bool],
+        seeds: &[Seed],
+        max_distance: f32,
+        stop_cell: Option<usize>,
+        distance: &mut Vec<f32>,
+    ) {
         let n = g.len();
         distance.clear();
         distance.resize(n, f32::INFINITY);
@@ -70,6 +95,9 @@ impl FastMarching {
                 break;
             }
             self.frozen[i] = true;
+            if stop_cell == Some(i) {
+                break;
+            }
             for j in g.neighbors4(i) {
                 if self.frozen[j] || self.seeded[j] || !passable[j] {
                     continue;
@@ -81,8 +109,8 @@ impl FastMarching {
                 }
             }
         }
-        // Cells left open beyond the stop distance are not final: report them unreached.
-        if max_distance.is_finite() {
+        // Cells left open by an early stop are not final: report them unreached.
+        if max_distance.is_finite() || stop_cell.is_some() {
             for (d, &f) in distance.iter_mut().zip(&self.frozen) {
                 if !f {
                     *d = f32::INFINITY;

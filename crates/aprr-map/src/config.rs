@@ -1,0 +1,206 @@
+//! Map and planner configuration (`configs/map.toml`), defaults from home-robot's OVMM heuristic
+//! agent (SPEC section 5).
+
+use crate::error::{MapError, MapResult};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The head camera as the robot knows it (a sensor specification, not ground truth).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraIntrinsics {
+    /// Horizontal field of view, degrees (42, OVMM Stretch).
+    pub hfov_deg: f32,
+    /// Camera height, metres (1.31, OVMM).
+    pub height_m: f32,
+    /// Camera pitch, degrees, negative down (-30, OVMM).
+    pub tilt_deg: f32,
+}
+
+/// The semantic map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MapConfig {
+    /// Cell edge, metres (0.05, home-robot).
+    pub cell_m: f32,
+    /// Global map side in cells (960 = 48 m, home-robot).
+    pub global_cells: usize,
+    /// Local map side in cells (480, home-robot).
+    pub local_cells: usize,
+    /// Vision range in cells (100 = 5 m, home-robot).
+    pub vision_range_cells: usize,
+    /// Depth points used per frame, rows (160, home-robot's 640 / 4).
+    pub depth_rows: usize,
+    /// Depth points used per frame, columns (120).
+    pub depth_cols: usize,
+    /// Depth beyond which points are ignored, metres (3.5, home-robot).
+    pub max_depth_m: f32,
+    /// Points below this height are floor, metres (0.1, home-robot).
+    pub obstacle_min_m: f32,
+    /// Points above camera height plus this are ignored, metres (0.01, home-robot).
+    pub obstacle_above_camera_m: f32,
+    /// Explored disk around the agent, metres (0.5, home-robot).
+    pub explored_radius_m: f32,
+    /// Been-close disk around the agent, metres (1.0, home-robot).
+    pub been_close_radius_m: f32,
+    /// Apply a 3x3 median filter to the depth points (true, home-robot).
+    pub median_filter: bool,
+    /// Half window tau of the path density D (Eq. 4), cells (ours: 5, a 55 cm window).
+    pub density_tau: usize,
+    /// The camera.
+    pub camera: CameraIntrinsics,
+}
+
+/// The fast-marching planner (home-robot's discrete planner).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// Obstacle dilation, cells (3, home-robot).
+    pub dilation_cells: usize,
+    /// Dilation used when replanning after a failure, cells (1, home-robot).
+    pub replan_dilation_cells: usize,
+    /// Goal region around goal cells, metres (0.5, home-robot).
+    pub goal_radius_m: f32,
+    /// Radius of the short-term goal ring, cells (5, home-robot).
+    pub step_ring_cells: usize,
+    /// Turn angle, degrees: turn when the heading error exceeds half of it (30, paper).
+    pub turn_deg: f32,
+    /// Cells kept free around the agent so it can always plan from where it stands (2).
+    pub clear_around_agent_cells: usize,
+}
+
+impl Default for CameraIntrinsics {
+    fn default() -> Self {
+        Self {
+            hfov_deg: 42.0,
+            height_m: 1.31,
+            tilt_deg: -30.0,
+        }
+    }
+}
+
+impl Default for MapConfig {
+    fn default() -> Self {
+        Self {
+            cell_m: 0.05,
+            global_cells: 960,
+            local_cells: 480,
+            vision_range_cells: 100,
+            depth_rows: 160,
+            depth_cols: 120,
+            max_depth_m: 3.5,
+            obstacle_min_m: 0.1,
+            obstacle_above_camera_m: 0.01,
+            explored_radius_m: 0.5,
+            been_close_radius_m: 1.0,
+            median_filter: true,
+            density_tau: 5,
+            camera: CameraIntrinsics::default(),
+        }
+    }
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            dilation_cells: 3,
+            replan_dilation_cells: 1,
+            goal_radius_m: 0.5,
+            step_ring_cells: 5,
+            turn_deg: 30.0,
+            clear_around_agent_cells: 2,
+        }
+    }
+}
+
+fn check(field: &str, ok: bool, v: impl std::fmt::Display, expected: &str) -> MapResult<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(MapError::Config {
+            field: field.into(),
+            message: format!("is {v}, expected {expected}"),
+        })
+    }
+}
+
+impl MapConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> MapResult<()> {
+        check(
+            "cell_m",
+            self.cell_m > 0.0 && self.cell_m <= 1.0,
+            self.cell_m,
+            "0..=1 m",
+        )?;
+        check(
+            "global_cells",
+            (16..=8192).contains(&self.global_cells),
+            self.global_cells,
+            "16..=8192",
+        )?;
+        check(
+            "local_cells",
+            (16..=self.global_cells).contains(&self.local_cells),
+            self.local_cells,
+            "16..=global_cells",
+        )?;
+        check(
+            "depth_rows",
+            (1..=4096).contains(&self.depth_rows),
+            self.depth_rows,
+            "1..=4096",
+        )?;
+        check(
+            "depth_cols",
+            (1..=4096).contains(&self.depth_cols),
+            self.depth_cols,
+            "1..=4096",
+        )?;
+        check(
+            "max_depth_m",
+            self.max_depth_m > 0.0,
+            self.max_depth_m,
+            "> 0",
+        )?;
+        check(
+            "density_tau",
+            self.density_tau <= 100,
+            self.density_tau,
+            "0..=100",
+        )?;
+        check(
+            "camera.hfov_deg",
+            self.camera.hfov_deg > 1.0 && self.camera.hfov_deg < 179.0,
+            self.camera.hfov_deg,
+            "1..179",
+        )
+    }
+}
+
+/// Both configurations, as stored in `configs/map.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct MapFile {
+    /// The map.
+    pub map: MapConfig,
+    /// The planner.
+    pub planner: PlannerConfig,
+}
+
+impl MapFile {
+    /// Reads a TOML file (missing fields take defaults, unknown fields are errors).
+    pub fn from_toml_file(path: &Path) -> MapResult<Self> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| MapError::Config {
+            field: name.clone(),
+            message: e.to_string(),
+        })?;
+        let f: Self = toml::from_str(&text).map_err(|e| MapError::Config {
+            field: name,
+            message: e.to_string(),
+        })?;
+        f.map.validate()?;
+        Ok(f)
+    }
+}

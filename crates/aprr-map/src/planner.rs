@@ -1,0 +1,300 @@
+//! The fast-marching planner (home-robot's discrete planner, SPEC section 5): fast marching from
+//! the goal region over the obstacle map dilated by 3 cells (1 when replanning), a short-term
+//! goal on the 5-cell ring around the agent, and a discrete action towards it (turn when the
+//! heading error exceeds half the turn angle, else forward). Unexplored cells count as free.
+//!
+//! Planning runs on a window: the touched part of the map and the goals, at most the 480 x 480
+//! local map around the agent. Buffers are reused between calls.
+
+use crate::config::PlannerConfig;
+use crate::semantic_map::{Channel, SemanticMap};
+use aprr_grid::{FastMarching, GridGeometry, Seed};
+use aprr_types::{Action, wrap_angle};
+use glam::Vec2;
+
+/// Where to go: global map cells and the goal region's radius around them.
+#[derive(Clone, Copy, Debug)]
+pub struct GoalSpec<'a> {
+    /// Goal cells (global map indices).
+    pub cells: &'a [usize],
+    /// The goal region: cells within this distance of a goal cell, metres (0.5 for objects).
+    pub radius_m: f32,
+}
+
+/// The planner's answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// The action to take (STOP never: stopping is the agent's decision).
+    pub action: Action,
+    /// The agent is inside the goal region.
+    pub reached: bool,
+    /// No goal cell is reachable on the dilated map.
+    pub no_path: bool,
+    /// The short-term goal (global cell), when there is a path.
+    pub short_term_goal: Option<usize>,
+    /// Geodesic distance from the agent to the goal region on the dilated map (m).
+    pub distance_m: f32,
+}
+
+/// A reusable planner.
+#[derive(Debug, Default)]
+pub struct Planner {
+    config: PlannerConfig,
+    fmm: FastMarching,
+    window: [usize; 4],
+    geometry: Option<GridGeometry>,
+    passable: Vec<bool>,
+    distance: Vec<f32>,
+    seeds: Vec<Seed>,
+    prefix: Vec<u32>,
+    marked: Vec<bool>,
+}
+
+impl Planner {
+    /// A planner with `config`.
+    pub fn new(config: PlannerConfig) -> Self {
+        Self {
+            config,
+            ..Self::default()
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The last distance field (m) and its window `[r0, c0, r1, c1]` in global cells.
+    pub fn last_field(&self) -> (&[f32], [usize; 4]) {
+        (&self.distance, self.window)
+    }
+
+    /// Plans from the agent towards `goal` with obstacles dilated by `dilation` cells.
+    pub fn plan(&mut self, map: &SemanticMap, goal: &GoalSpec<'_>, dilation: usize) -> Plan {
+        let no_path = Plan {
+            action: Action::TurnLeft,
+            reached: false,
+            no_path: true,
+            short_term_goal: None,
+            distance_m: f32::INFINITY,
+        };
+        let g = *map.geometry();
+        let agent = map.agent_cell();
+        self.window = window(map, goal.cells, map.config().local_cells);
+        let [r0, c0, r1, c1] = self.window;
+        let wg = GridGeometry {
+            origin: g.origin + Vec2::new(c0 as f32, r0 as f32) * g.cell,
+            cell: g.cell,
+            rows: r1 - r0 + 1,
+            cols: c1 - c0 + 1,
+        };
+        self.geometry = Some(wg);
+        self.dilate(map, dilation);
+        let to_local = |k: usize| {
+            let (r, c) = (k / g.cols, k % g.cols);
+            (r >= r0 && r <= r1 && c >= c0 && c <= c1).then(|| (r - r0) * wg.cols + (c - c0))
+        };
+        let Some(agent_local) = to_local(agent) else {
+            return no_path;
+        };
+        self.clear_around(agent_local, &wg);
+        self.seed_goals(goal, &g, &wg, &to_local);
+        if self.seeds.is_empty() {
+            return no_path;
+        }
+        self.fmm.solve_until(
+            &wg,
+            &self.passable,
+            &self.seeds,
+            agent_local,
+            &mut self.distance,
+        );
+        let d = self.distance[agent_local];
+        if !d.is_finite() {
+            return no_path;
+        }
+        if d <= 0.0 {
+            return Plan {
+                action: Action::TurnLeft,
+                reached: true,
+                no_path: false,
+                short_term_goal: Some(agent),
+                distance_m: 0.0,
+            };
+        }
+        let stg = self.short_term_goal(agent_local, &wg);
+        let (sr, sc) = (stg / wg.cols, stg % wg.cols);
+        let target = wg.center(sr, sc);
+        let pose = map.pose();
+        let err = wrap_angle((target - Vec2::new(pose.x, pose.y)).to_angle() - pose.yaw);
+        let half_turn = 0.5 * self.config.turn_deg.to_radians();
+        let action = if err > half_turn {
+            Action::TurnLeft
+        } else if err < -half_turn {
+            Action::TurnRight
+        } else {
+            Action::MoveForward
+        };
+        Plan {
+            action,
+            reached: false,
+            no_path: false,
+            short_term_goal: Some((sr + r0) * g.cols + sc + c0),
+            distance_m: d,
+        }
+    }
+
+    /// `passable` = not within `d` cells (a disk) of an obstacle, via per-row prefix sums.
+    fn dilate(&mut self, map: &SemanticMap, d: usize) {
+        let g = map.geometry();
+        let obstacle = map.layer(Channel::Obstacle);
+        let [r0, c0, r1, c1] = self.window;
+        let (rows, cols) = (r1 - r0 + 1, c1 - c0 + 1);
+        // Prefix sums over the window widened by d on every side (clipped to the map).
+        let (er0, ec0) = (r0.saturating_sub(d), c0.saturating_sub(d));
+        let (er1, ec1) = ((r1 + d).min(g.rows - 1), (c1 + d).min(g.cols - 1));
+        let pw = ec1 - ec0 + 2;
+        self.prefix.clear();
+        self.prefix.resize((er1 - er0 + 1) * pw, 0);
+        for r in er0..=er1 {
+            let row = &mut self.prefix[(r - er0) * pw..(r - er0 + 1) * pw];
+            for c in ec0..=ec1 {
+                row[c - ec0 + 1] = row[c - ec0] + obstacle[g.index(r, c)] as u32;
+            }
+        }
+        self.passable.clear();
+        self.passable.resize(rows * cols, true);
+        let di = d as i64;
+        for r in r0..=r1 {
+            for dy in -di..=di {
+                let rr = r as i64 + dy;
+                if rr < er0 as i64 || rr > er1 as i64 {
+                    continue;
+                }
+                let half = ((di * di - dy * dy) as f64).sqrt() as i64;
+                let row = &self.prefix[(rr as usize - er0) * pw..(rr as usize - er0 + 1) * pw];
+                let out = &mut self.passable[(r - r0) * cols..(r - r0 + 1) * cols];
+                for (c, p) in (c0..=c1).zip(out.iter_mut()) {
+                    let lo = (c as i64 - half).max(ec0 as i64) as usize - ec0;
+                    let hi = ((c as i64 + half).min(ec1 as i64) as usize) - ec0 + 1;
+                    if row[hi] > row[lo] {
+                        *p = false;
+                    }
+                }
+            }
+        }
+    }
+
+    fn clear_around(&mut self, agent_local: usize, wg: &GridGeometry) {
+        let k = self.config.clear_around_agent_cells as i64;
+        let (ar, ac) = (
+            (agent_local / wg.cols) as i64,
+            (agent_local % wg.cols) as i64,
+        );
+        for r in (ar - k).max(0)..=(ar + k).min(wg.rows as i64 - 1) {
+            for c in (ac - k).max(0)..=(ac + k).min(wg.cols as i64 - 1) {
+                self.passable[r as usize * wg.cols + c as usize] = true;
+            }
+        }
+    }
+
+    /// Seeds the passable cells of the goal region at distance 0. Interior goal cells add
+    /// nothing to the region, so only goal cells on the goal set's boundary stamp disks.
+    fn seed_goals(
+        &mut self,
+        goal: &GoalSpec<'_>,
+        g: &GridGeometry,
+        wg: &GridGeometry,
+        to_local: &dyn Fn(usize) -> Option<usize>,
+    ) {
+        self.seeds.clear();
+        self.marked.clear();
+        self.marked.resize(wg.len(), false);
+        let r = (goal.radius_m / g.cell).round() as i64;
+        let mut is_goal = std::mem::take(&mut self.prefix);
+        is_goal.clear();
+        is_goal.resize(wg.len(), 0);
+        for &k in goal.cells {
+            if let Some(l) = to_local(k) {
+                is_goal[l] = 1;
+            }
+        }
+        for l in 0..wg.len() {
+            if is_goal[l] == 0 {
+                continue;
+            }
+            let interior =
+                wg.neighbors4(l).count() == 4 && wg.neighbors4(l).all(|n| is_goal[n] == 1);
+            if interior && r > 0 {
+                continue;
+            }
+            let (lr, lc) = ((l / wg.cols) as i64, (l % wg.cols) as i64);
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (rr, cc) = (lr + dy, lc + dx);
+                    if dx * dx + dy * dy > r * r
+                        || rr < 0
+                        || cc < 0
+                        || rr >= wg.rows as i64
+                        || cc >= wg.cols as i64
+                    {
+                        continue;
+                    }
+                    let m = rr as usize * wg.cols + cc as usize;
+                    if self.passable[m] && !self.marked[m] {
+                        self.marked[m] = true;
+                        self.seeds.push(Seed {
+                            cell: m,
+                            distance: 0.0,
+                        });
+                    }
+                }
+            }
+        }
+        self.prefix = is_goal;
+    }
+
+    /// The cell within the step ring around the agent with the smallest distance (ties: lowest index).
+    fn short_term_goal(&self, agent_local: usize, wg: &GridGeometry) -> usize {
+        let k = self.config.step_ring_cells as i64;
+        let (ar, ac) = (
+            (agent_local / wg.cols) as i64,
+            (agent_local % wg.cols) as i64,
+        );
+        let mut best = (self.distance[agent_local], agent_local);
+        for r in (ar - k).max(0)..=(ar + k).min(wg.rows as i64 - 1) {
+            for c in (ac - k).max(0)..=(ac + k).min(wg.cols as i64 - 1) {
+                if (r - ar).pow(2) + (c - ac).pow(2) > k * k {
+                    continue;
+                }
+                let m = r as usize * wg.cols + c as usize;
+                if self.distance[m] < best.0 {
+                    best = (self.distance[m], m);
+                }
+            }
+        }
+        best.1
+    }
+}
+
+/// The planning window: the map's touched area, the agent and the goal cells, grown by 5 cells,
+/// within the `local` x `local` square around the agent.
+fn window(map: &SemanticMap, goals: &[usize], local: usize) -> [usize; 4] {
+    let g = map.geometry();
+    let [mut r0, mut c0, mut r1, mut c1] = map.bbox();
+    let a = map.agent_cell();
+    let (ar, ac) = (a / g.cols, a % g.cols);
+    for &k in goals.iter().chain([&a]) {
+        let (r, c) = (k / g.cols, k % g.cols);
+        (r0, c0, r1, c1) = (r0.min(r), c0.min(c), r1.max(r), c1.max(c));
+    }
+    let half = local / 2;
+    let (lr0, lc0) = (ar.saturating_sub(half), ac.saturating_sub(half));
+    let (lr1, lc1) = ((ar + half).min(g.rows - 1), (ac + half).min(g.cols - 1));
+    [
+        r0.saturating_sub(5).max(lr0),
+        c0.saturating_sub(5).max(lc0),
+        (r1 + 5).min(lr1),
+        (c1 + 5).min(lc1),
+    ]
+}

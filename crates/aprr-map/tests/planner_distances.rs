@@ -1,0 +1,170 @@
+//! The planner's fast marching: within 2% of Euclidean in free space, within 3% of the exact
+//! shortest path around a wall; actions point towards the goal; reaching and no-path answers.
+
+use aprr_map::{Channel, GoalSpec, MapConfig, Planner, PlannerConfig, SemanticMap};
+use aprr_perception::{Detections, Vocabulary};
+use aprr_types::{
+    Action, DepthImage, Goal, ObjectCategory, Observation, ReceptacleCategory, RgbImage,
+};
+use glam::Vec2;
+
+fn map_at(yaw: f32) -> SemanticMap {
+    let mut map = SemanticMap::new(MapConfig::default()).unwrap();
+    let goal = Goal {
+        object: ObjectCategory::from_name("cup").unwrap(),
+        start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
+        goal_receptacle: ReceptacleCategory::from_name("sink").unwrap(),
+    };
+    let obs = Observation {
+        rgb: RgbImage::new(4, 4),
+        depth: DepthImage::new(4, 4),
+        gps: [0.025, 0.025],
+        compass: yaw,
+        goal,
+        step: 0,
+    };
+    map.update(
+        &obs,
+        &Detections::default(),
+        &Vocabulary::for_goal(goal),
+        None,
+    )
+    .unwrap();
+    map
+}
+
+#[test]
+fn free_space_distance_is_within_two_percent() {
+    let map = map_at(0.0);
+    let mut planner = Planner::new(PlannerConfig::default());
+    for target in [
+        Vec2::new(4.0, 0.0),
+        Vec2::new(3.0, 3.0),
+        Vec2::new(-2.0, 4.5),
+        Vec2::new(0.5, -6.0),
+    ] {
+        let cell = map.cell_index(target).unwrap();
+        let plan = planner.plan(
+            &map,
+            &GoalSpec {
+                cells: &[cell],
+                radius_m: 0.0,
+            },
+            3,
+        );
+        let g = map.geometry();
+        let centre = g.center(cell / g.cols, cell % g.cols);
+        let e = (centre - Vec2::new(0.025, 0.025)).length();
+        assert!(!plan.no_path && !plan.reached);
+        assert!(
+            (plan.distance_m - e).abs() <= 0.02 * e,
+            "{target}: {} vs {e}",
+            plan.distance_m
+        );
+    }
+}
+
+#[test]
+fn around_a_wall_the_distance_matches_the_shortest_path() {
+    let mut map = map_at(0.0);
+    let g = *map.geometry();
+    // A wall at x = 1.00-1.05 m from y = -1.5 m to y = 1.0 m.
+    let (c, r_lo, r_hi) = (480 + 20, 480 - 30, 480 + 19);
+    for r in r_lo..=r_hi {
+        let k = g.index(r, c);
+        map.layer_mut(Channel::Obstacle)[k] = 1;
+        map.touch_cell(k);
+    }
+    let goal = map.cell_index(Vec2::new(2.0, 0.0)).unwrap();
+    map.touch_cell(goal);
+    let plan = Planner::new(PlannerConfig::default()).plan(
+        &map,
+        &GoalSpec {
+            cells: &[goal],
+            radius_m: 0.0,
+        },
+        3,
+    );
+    // The dilated wall (3 cells = 0.15 m) ends at y = 1.05 + 0.15; the path bends around its top.
+    let (s, t) = (
+        Vec2::new(0.025, 0.025),
+        g.center(goal / g.cols, goal % g.cols),
+    );
+    let top = 1.05 + 0.15;
+    let (a, b) = (Vec2::new(1.0 - 0.15, top), Vec2::new(1.05 + 0.15, top));
+    let around = (a - s).length() + (b - a).length() + (t - b).length();
+    let tight = (Vec2::new(1.0, top) - s).length() + 0.05 + (t - Vec2::new(1.05, top)).length();
+    assert!(
+        plan.distance_m >= tight * 0.98 && plan.distance_m <= around * 1.03,
+        "{} not in [{tight}, {around}]",
+        plan.distance_m
+    );
+}
+
+#[test]
+fn actions_turn_towards_the_goal_then_go_forward() {
+    let mut planner = Planner::new(PlannerConfig::default());
+    let map = map_at(0.0);
+    let left = map.cell_index(Vec2::new(0.0, 3.0)).unwrap();
+    let ahead = map.cell_index(Vec2::new(3.0, 0.0)).unwrap();
+    let right = map.cell_index(Vec2::new(0.0, -3.0)).unwrap();
+    let act = |planner: &mut Planner, cell| {
+        planner
+            .plan(
+                &map,
+                &GoalSpec {
+                    cells: &[cell],
+                    radius_m: 0.0,
+                },
+                3,
+            )
+            .action
+    };
+    assert_eq!(act(&mut planner, left), Action::TurnLeft);
+    assert_eq!(act(&mut planner, ahead), Action::MoveForward);
+    assert_eq!(act(&mut planner, right), Action::TurnRight);
+}
+
+#[test]
+fn reached_inside_the_goal_region_and_no_path_when_walled_in() {
+    let mut planner = Planner::new(PlannerConfig::default());
+    let mut map = map_at(0.0);
+    let near = map.cell_index(Vec2::new(0.3, 0.0)).unwrap();
+    assert!(
+        planner
+            .plan(
+                &map,
+                &GoalSpec {
+                    cells: &[near],
+                    radius_m: 0.5
+                },
+                3
+            )
+            .reached
+    );
+    // A ring of obstacles around the goal.
+    let g = *map.geometry();
+    let goal = map.cell_index(Vec2::new(3.0, 0.0)).unwrap();
+    let (gr, gc) = ((goal / g.cols) as i64, (goal % g.cols) as i64);
+    for dr in -10i64..=10 {
+        for dc in -10i64..=10 {
+            if dr.abs().max(dc.abs()) == 10 {
+                let k = g.index((gr + dr) as usize, (gc + dc) as usize);
+                map.layer_mut(Channel::Obstacle)[k] = 1;
+                map.touch_cell(k);
+            }
+        }
+    }
+    assert!(
+        planner
+            .plan(
+                &map,
+                &GoalSpec {
+                    cells: &[goal],
+                    radius_m: 0.0
+                },
+                1
+            )
+            .no_path
+    );
+}

@@ -23,6 +23,25 @@ pub struct Args {
 enum What {
     /// Simulator steps per second: reset + random-action stepping with RGB-D + instance rendering.
     Sim(SimArgs),
+    /// Map update and planner times on recorded frames of val episodes (one core).
+    Map(MapArgs),
+}
+
+/// Arguments of `aprr bench map`.
+#[derive(Parser)]
+struct MapArgs {
+    /// Val episodes to record (spread over the 12 homes).
+    #[arg(long, default_value_t = 12)]
+    episodes: u32,
+    /// Steps of the scripted walk per episode.
+    #[arg(long, default_value_t = 200)]
+    steps: u32,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Simulator config (TOML).
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 /// Arguments of `aprr bench sim`.
@@ -80,6 +99,7 @@ fn peak_rss_mb() -> f64 {
 pub fn run(a: Args) -> Result<()> {
     match a.what {
         What::Sim(s) => bench_sim(s),
+        What::Map(m) => crate::bench_map::bench_map(m.episodes, m.steps, m.json, &m.config),
     }
 }
 

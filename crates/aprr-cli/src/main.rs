@@ -1,10 +1,17 @@
 //! `aprr`: the command line of the aprr system (episodes, render, bench).
 
+mod alloc_counter;
+mod bench_map;
 mod cmd_bench;
 mod cmd_calibrate;
 mod cmd_episodes;
 mod cmd_render;
+mod cmd_render_map;
 mod png;
+mod scripted_walk;
+
+#[global_allocator]
+static ALLOCATOR: alloc_counter::CountingAllocator = alloc_counter::CountingAllocator;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -23,6 +30,8 @@ enum Command {
     Episodes(cmd_episodes::Args),
     /// Top-down and egocentric pictures of a home.
     Render(cmd_render::Args),
+    /// The semantic map, frontier and plan after N steps of a scripted walk.
+    RenderMap(cmd_render_map::Args),
     /// Speed benchmarks.
     Bench(cmd_bench::Args),
     /// Recall and confidence curves of the simulated detector.
@@ -34,6 +43,7 @@ fn main() -> Result<()> {
     match cli.command {
         Command::Episodes(a) => cmd_episodes::run(a),
         Command::Render(a) => cmd_render::run(a),
+        Command::RenderMap(a) => cmd_render_map::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
     }

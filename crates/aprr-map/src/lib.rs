@@ -8,12 +8,14 @@
 
 mod config;
 mod error;
+mod map_image;
 mod planner;
 
 mod semantic_map;
 
 pub use config::{CameraIntrinsics, MapConfig, MapFile, PlannerConfig};
 pub use error::{MapError, MapResult};
+pub use map_image::map_image;
 pub use planner::{GoalSpec, Plan, Planner};
 
 pub use semantic_map::{Channel, SemanticMap};

@@ -69,6 +69,31 @@ impl Planner {
         (&self.distance, self.window)
     }
 
+    /// The path of the last plan from `start` (a global cell) downhill on the distance field to
+    /// the goal region, as global cells (empty when `start` is outside the field).
+    pub fn last_path(&self, start: usize, global_cols: usize) -> Vec<usize> {
+        let Some(wg) = self.geometry else {
+            return Vec::new();
+        };
+        let [r0, c0, r1, c1] = self.window;
+        let (r, c) = (start / global_cols, start % global_cols);
+        if r < r0 || r > r1 || c < c0 || c > c1 {
+            return Vec::new();
+        }
+        let mut k = (r - r0) * wg.cols + (c - c0);
+        let mut path = Vec::new();
+        while self.distance[k].is_finite() && self.distance[k] > 0.0 && path.len() < wg.len() {
+            path.push((k / wg.cols + r0) * global_cols + k % wg.cols + c0);
+            let next =
+                neighbors8(k, &wg).min_by(|&a, &b| self.distance[a].total_cmp(&self.distance[b]));
+            match next {
+                Some(n) if self.distance[n] < self.distance[k] => k = n,
+                _ => break,
+            }
+        }
+        path
+    }
+
     /// Plans from the agent towards `goal` with obstacles dilated by `dilation` cells.
     pub fn plan(&mut self, map: &SemanticMap, goal: &GoalSpec<'_>, dilation: usize) -> Plan {
         let no_path = Plan {
@@ -80,6 +105,7 @@ impl Planner {
         };
         let g = *map.geometry();
         let agent = map.agent_cell();
+        self.reserve(map.config().local_cells + 2 * dilation + 2);
         self.window = window(map, goal.cells, map.config().local_cells);
         let [r0, c0, r1, c1] = self.window;
         let wg = GridGeometry {
@@ -142,6 +168,21 @@ impl Planner {
             short_term_goal: Some((sr + r0) * g.cols + sc + c0),
             distance_m: d,
         }
+    }
+
+    /// Sizes every buffer for windows up to `side` x `side` once, so planning allocates nothing.
+    fn reserve(&mut self, side: usize) {
+        let n = side * side;
+        if self.passable.capacity() >= n {
+            return;
+        }
+        for v in [&mut self.passable, &mut self.marked] {
+            v.reserve(n - v.len());
+        }
+        self.distance.reserve(n - self.distance.len());
+        self.prefix.reserve(n - self.prefix.len());
+        self.seeds.reserve(n - self.seeds.len());
+        self.fmm.reserve(n);
     }
 
     /// `passable` = not within `d` cells (a disk) of an obstacle, via per-row prefix sums.
@@ -297,4 +338,18 @@ fn window(map: &SemanticMap, goals: &[usize], local: usize) -> [usize; 4] {
         (r1 + 5).min(lr1),
         (c1 + 5).min(lc1),
     ]
+}
+
+fn neighbors8(k: usize, g: &GridGeometry) -> impl Iterator<Item = usize> + '_ {
+    let (r, c) = ((k / g.cols) as i64, (k % g.cols) as i64);
+    (-1i64..=1)
+        .flat_map(move |dr| (-1i64..=1).map(move |dc| (r + dr, c + dc)))
+        .filter_map(move |(rr, cc)| {
+            let inside = rr >= 0
+                && cc >= 0
+                && rr < g.rows as i64
+                && cc < g.cols as i64
+                && (rr, cc) != (r, c);
+            inside.then(|| rr as usize * g.cols + cc as usize)
+        })
 }

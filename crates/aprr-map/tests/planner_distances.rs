@@ -168,3 +168,19 @@ fn reached_inside_the_goal_region_and_no_path_when_walled_in() {
             .no_path
     );
 }
+
+#[test]
+fn the_shipped_config_holds_the_defaults() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/map.toml");
+    assert_eq!(
+        aprr_map::MapFile::from_toml_file(&path).unwrap(),
+        aprr_map::MapFile::default()
+    );
+    let e = SemanticMap::new(MapConfig {
+        local_cells: 5000,
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("local_cells"), "{e}");
+}

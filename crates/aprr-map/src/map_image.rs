@@ -1,0 +1,70 @@
+//! Pictures of the semantic map: explored floor, obstacles, the visited trail, semantic channels,
+//! frontier cells and a planned path, cropped to the touched area. Image row 0 is the largest y.
+
+use crate::semantic_map::{Channel, SemanticMap};
+use aprr_types::RgbImage;
+
+/// Colours of the semantic channels (object, start receptacle, goal receptacle, other).
+const SEMANTIC: [(Channel, [u8; 3]); 4] = [
+    (Channel::Other, [150, 190, 150]),
+    (Channel::GoalReceptacle, [90, 140, 230]),
+    (Channel::StartReceptacle, [240, 170, 40]),
+    (Channel::Object, [230, 30, 200]),
+];
+
+/// Draws `map` with `frontier` and `path` cells (global indices) over it, cropped to the
+/// touched area plus a margin, `scale` pixels per cell.
+pub fn map_image(map: &SemanticMap, frontier: &[usize], path: &[usize], scale: usize) -> RgbImage {
+    let g = map.geometry();
+    let [r0, c0, r1, c1] = map.bbox();
+    let (r0, c0) = (r0.saturating_sub(10), c0.saturating_sub(10));
+    let (r1, c1) = ((r1 + 10).min(g.rows - 1), (c1 + 10).min(g.cols - 1));
+    let (rows, cols) = (r1 - r0 + 1, c1 - c0 + 1);
+    let mut img = RgbImage::new(rows * scale, cols * scale);
+    let mut paint = |k: usize, color: [u8; 3]| {
+        let (r, c) = (k / g.cols, k % g.cols);
+        if r < r0 || r > r1 || c < c0 || c > c1 {
+            return;
+        }
+        let (y, x) = ((r1 - r) * scale, (c - c0) * scale);
+        for dy in 0..scale {
+            for dx in 0..scale {
+                let i = 3 * ((y + dy) * img.width + x + dx);
+                img.data[i..i + 3].copy_from_slice(&color);
+            }
+        }
+    };
+    for r in r0..=r1 {
+        for c in c0..=c1 {
+            let k = g.index(r, c);
+            let mut color = if map.layer(Channel::Explored)[k] == 1 {
+                [235, 235, 235]
+            } else {
+                [70, 70, 70]
+            };
+            if map.layer(Channel::BeenClose)[k] == 1 {
+                color = [215, 225, 240];
+            }
+            if map.layer(Channel::Obstacle)[k] == 1 {
+                color = [30, 30, 30];
+            }
+            for (ch, c) in SEMANTIC {
+                if map.layer(ch)[k] == 1 {
+                    color = c;
+                }
+            }
+            if map.layer(Channel::Visited)[k] == 1 {
+                color = [40, 90, 220];
+            }
+            paint(k, color);
+        }
+    }
+    for &k in frontier {
+        paint(k, [255, 140, 0]);
+    }
+    for &k in path {
+        paint(k, [220, 20, 20]);
+    }
+    paint(map.agent_cell(), [0, 180, 0]);
+    img
+}

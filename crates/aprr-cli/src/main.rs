@@ -5,8 +5,10 @@ mod bench_map;
 mod cmd_bench;
 mod cmd_calibrate;
 mod cmd_episodes;
+mod cmd_eval;
 mod cmd_render;
 mod cmd_render_map;
+mod cmd_table;
 mod png;
 mod scripted_walk;
 
@@ -32,6 +34,10 @@ enum Command {
     Render(cmd_render::Args),
     /// The semantic map, frontier and plan after N steps of a scripted walk.
     RenderMap(cmd_render_map::Args),
+    /// Evaluate an agent with a perception mode on a split.
+    Eval(cmd_eval::Args),
+    /// One markdown table of several evaluation runs.
+    Table(cmd_table::Args),
     /// Speed benchmarks.
     Bench(cmd_bench::Args),
     /// Recall and confidence curves of the simulated detector.
@@ -44,6 +50,8 @@ fn main() -> Result<()> {
         Command::Episodes(a) => cmd_episodes::run(a),
         Command::Render(a) => cmd_render::run(a),
         Command::RenderMap(a) => cmd_render_map::run(a),
+        Command::Eval(a) => cmd_eval::run(a),
+        Command::Table(a) => cmd_table::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
     }

@@ -222,6 +222,11 @@ impl Env {
         })
     }
 
+    /// The latest observation, if an episode has been reset.
+    pub fn observation(&self) -> Option<&Observation> {
+        self.observation.as_ref()
+    }
+
     /// The running episode, if any.
     pub fn episode(&self) -> Option<&Episode> {
         self.running.as_ref().map(|r| &r.episode)

@@ -1,0 +1,64 @@
+//! The agent trait.
+
+use aprr_perception::Detections;
+use aprr_types::{Action, Goal, Observation};
+use std::str::FromStr;
+
+/// What an agent perceives at one step.
+#[derive(Clone, Copy, Debug)]
+pub struct Percept<'a> {
+    /// The observation (RGB, depth, GPS, compass, goal).
+    pub observation: &'a Observation,
+    /// The perception module's detections of the goal vocabulary in this frame.
+    pub detections: &'a Detections,
+}
+
+/// An agent: `reset(goal)` at the start of an episode, then `act(percept)` every step.
+pub trait Agent: Send {
+    /// Starts an episode with `goal`.
+    fn reset(&mut self, goal: Goal);
+
+    /// The next action.
+    fn act(&mut self, percept: &Percept<'_>) -> Action;
+
+    /// The agent's last decision as a distribution over [`Action::ALL`] (STOP, MOVE_FORWARD,
+    /// TURN_LEFT, TURN_RIGHT), when it can serve as a rule model (APRR's A_rule, Eq. 5).
+    fn action_distribution(&self) -> Option<[f32; 4]> {
+        None
+    }
+
+    /// Why the agent stopped, when it decided to (e.g. `no_frontier`), for the evaluator's log.
+    fn stop_reason(&self) -> Option<&'static str> {
+        None
+    }
+}
+
+/// The non-learned agents by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AgentKind {
+    /// Frontier-based exploration.
+    Fbe,
+    /// Rule*, the refined home-robot heuristic.
+    Rule,
+}
+
+impl AgentKind {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AgentKind::Fbe => "fbe",
+            AgentKind::Rule => "rule",
+        }
+    }
+}
+
+impl FromStr for AgentKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "fbe" => Ok(AgentKind::Fbe),
+            "rule" => Ok(AgentKind::Rule),
+            _ => Err(format!("unknown agent `{s}`: expected `fbe` or `rule`")),
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! Agents (SPEC section 6): everything that turns what the robot perceives into an action, behind
+//! one [`Agent`] trait. An agent sees a [`Percept`] (the observation and its perception's
+//! detections) and nothing else: this crate depends on neither the simulator nor ground truth.
+
+mod agent;
+mod fbe;
+mod goal_cells;
+mod rule_agent;
+mod stop_rule;
+
+pub use agent::{Agent, AgentKind, Percept};
+pub use fbe::{FbeAgent, fbe_agent};
+pub use goal_cells::{object_on_start_receptacle, start_receptacles_not_close};
+pub use rule_agent::{RuleAgent, RuleConfig};
+pub use stop_rule::heading_error_to;

@@ -1,0 +1,409 @@
+//! Rule* (SPEC section 6): home-robot's OVMM heuristic agent as refined by UniTeam: a 12-turn
+//! panorama at the start; goal priority object-on-start-receptacle > start receptacles not yet
+//! been close to > nearest frontier; replanning with a smaller dilation when a plan fails; loop
+//! and stuck detection from the agent's own visit counts, blacklisting goals that keep failing;
+//! collision marking (in the map update); and the stop rule: inside the goal region and facing the
+//! goal within 20 deg. With the panorama, the receptacle visits and the blacklist switched off it
+//! is the FBE baseline.
+//!
+//! As APRR's rule model its decision is a distribution over the four actions
+//! ([`RuleAgent::action_distribution`]): the chosen action 0.7; the planner's runner-up 0.15 (the
+//! turn towards the short-term goal when moving forward, moving forward when turning); the other
+//! turn 0.1; STOP 0.05 (when STOP is chosen: 0.85, the rest 0.05 each).
+
+use crate::agent::{Agent, Percept};
+use crate::goal_cells::{object_on_start_receptacle, start_receptacles_not_close};
+use crate::stop_rule::heading_error_to;
+use aprr_map::{GoalSpec, MapConfig, Plan, Planner, PlannerConfig, SemanticMap};
+use aprr_perception::Vocabulary;
+use aprr_types::{Action, Goal};
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// Rule* parameters (`configs/rule.toml`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RuleConfig {
+    /// Turns of the initial panorama (12 x 30 deg, home-robot / UniTeam; FBE: 0).
+    pub panorama_turns: u32,
+    /// Visit start receptacles not yet been close to before frontiers (UniTeam; FBE: false).
+    pub visit_receptacles: bool,
+    /// Blacklist goals the agent is stuck or looping on (UniTeam; FBE: false).
+    pub blacklist_failing_goals: bool,
+    /// Object cells count as "on the start receptacle" within this distance of one, metres (0.3).
+    pub on_receptacle_m: f32,
+    /// Goal region around the object, metres (0.5, home-robot), widened to `object_far_radius_m`
+    /// when no cell of it can be reached.
+    pub object_radius_m: f32,
+    /// The widened object goal region, metres (1.0, the OVMM viewpoint distance).
+    pub object_far_radius_m: f32,
+    /// Goal region around start receptacles, metres (0.8).
+    pub receptacle_radius_m: f32,
+    /// Stop when facing the object within this angle, degrees (20, SPEC).
+    pub stop_facing_deg: f32,
+    /// A goal region this close on the dilated map counts as reached, metres (0.35): the
+    /// planner's dilation (0.15 m) is smaller than the robot's radius (0.3 m), so the last part
+    /// of a plan that hugs furniture cannot be driven.
+    pub reach_tolerance_m: f32,
+    /// Within this distance of the object, a collision while approaching it ends the approach:
+    /// the robot is against the furniture the object rests on, metres (1.0).
+    pub blocked_near_object_m: f32,
+    /// Steps over which the agent must have moved `stuck_distance_m` (20).
+    pub stuck_window: usize,
+    /// Displacement below which the agent counts as stuck, metres (0.3).
+    pub stuck_distance_m: f32,
+    /// Visits of one cell after which the agent counts as looping (24).
+    pub loop_visits: u16,
+    /// Radius of the blacklisted disk around a failing goal, metres (0.5).
+    pub blacklist_radius_m: f32,
+    /// The map.
+    pub map: MapConfig,
+    /// The planner.
+    pub planner: PlannerConfig,
+}
+
+impl Default for RuleConfig {
+    fn default() -> Self {
+        Self {
+            panorama_turns: 12,
+            visit_receptacles: true,
+            blacklist_failing_goals: true,
+            on_receptacle_m: 0.3,
+            object_radius_m: 0.5,
+            object_far_radius_m: 1.0,
+            receptacle_radius_m: 0.8,
+            stop_facing_deg: 20.0,
+            reach_tolerance_m: 0.35,
+            blocked_near_object_m: 1.0,
+            stuck_window: 20,
+            stuck_distance_m: 0.3,
+            loop_visits: 24,
+            blacklist_radius_m: 0.5,
+            map: MapConfig::default(),
+            planner: PlannerConfig::default(),
+        }
+    }
+}
+
+impl RuleConfig {
+    /// The FBE baseline: nearest frontier until the target is seen on a start receptacle, then
+    /// to it and stop; no panorama, no receptacle visits, no blacklist.
+    pub fn fbe() -> Self {
+        Self {
+            panorama_turns: 0,
+            visit_receptacles: false,
+            blacklist_failing_goals: false,
+            ..Self::default()
+        }
+    }
+}
+
+/// What the agent is heading for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Target {
+    Object,
+    Receptacle,
+    Frontier,
+}
+
+/// The Rule* agent (and, with [`RuleConfig::fbe`], FBE).
+pub struct RuleAgent {
+    config: RuleConfig,
+    map: SemanticMap,
+    planner: Planner,
+    vocabulary: Option<Vocabulary>,
+    blacklist: Vec<u8>,
+    steps: u32,
+    last_action: Option<Action>,
+    trail: Vec<Vec2>,
+    distribution: [f32; 4],
+    stop_reason: Option<&'static str>,
+    cells: Vec<usize>,
+    last_target: Option<&'static str>,
+    last_plan: Option<Plan>,
+    /// The last MOVE_FORWARD moved the robot less than 0.2 m (from GPS).
+    blocked: bool,
+    /// Once near the object and blocked, the agent only turns to face it and stops.
+    final_approach: bool,
+}
+
+impl RuleAgent {
+    /// An agent with `config` (its map configuration validated).
+    pub fn new(config: RuleConfig) -> Result<Self, aprr_map::MapError> {
+        let map = SemanticMap::new(config.map.clone())?;
+        let n = map.layer(aprr_map::Channel::Obstacle).len();
+        Ok(Self {
+            planner: Planner::new(config.planner.clone()),
+            map,
+            config,
+            vocabulary: None,
+            blacklist: vec![0; n],
+            steps: 0,
+            last_action: None,
+            trail: Vec::new(),
+            distribution: [0.25; 4],
+            stop_reason: None,
+            cells: Vec::new(),
+            last_target: None,
+            last_plan: None,
+            blocked: false,
+            final_approach: false,
+        })
+    }
+
+    /// The last decision's target and planner answer, for debugging.
+    pub fn debug(&self) -> (Option<&'static str>, Option<Plan>) {
+        (self.last_target, self.last_plan)
+    }
+
+    /// The agent's map (for pictures and the APRR policies).
+    pub fn map(&self) -> &SemanticMap {
+        &self.map
+    }
+
+    fn plan_to(&mut self, cells: &[usize], radius_m: f32) -> Plan {
+        let (d, d_small) = (
+            self.config.planner.dilation_cells,
+            self.config.planner.replan_dilation_cells,
+        );
+        let plan = self
+            .planner
+            .plan(&self.map, &GoalSpec { cells, radius_m }, d);
+        if plan.no_path {
+            self.planner
+                .plan(&self.map, &GoalSpec { cells, radius_m }, d_small)
+        } else {
+            plan
+        }
+    }
+
+    /// Blacklists a disk around the goal cell nearest to the agent.
+    fn blacklist_nearest(&mut self, cells: &[usize]) {
+        let g = *self.map.geometry();
+        let p = self.map.pose();
+        let here = Vec2::new(p.x, p.y);
+        let Some(&k) = cells.iter().min_by(|&&a, &&b| {
+            let da = (g.center(a / g.cols, a % g.cols) - here).length_squared();
+            let db = (g.center(b / g.cols, b % g.cols) - here).length_squared();
+            da.total_cmp(&db).then(a.cmp(&b))
+        }) else {
+            return;
+        };
+        let r = (self.config.blacklist_radius_m / g.cell) as i64;
+        let (kr, kc) = ((k / g.cols) as i64, (k % g.cols) as i64);
+        for dr in -r..=r {
+            for dc in -r..=r {
+                let (rr, cc) = (kr + dr, kc + dc);
+                if dr * dr + dc * dc <= r * r
+                    && rr >= 0
+                    && cc >= 0
+                    && (rr as usize) < g.rows
+                    && (cc as usize) < g.cols
+                {
+                    self.blacklist[g.index(rr as usize, cc as usize)] = 1;
+                }
+            }
+        }
+    }
+
+    /// Stuck (little displacement over the window) or looping (a cell visited too often).
+    fn failing(&self) -> bool {
+        let w = self.config.stuck_window;
+        let stuck = self.trail.len() > w
+            && (self.trail[self.trail.len() - 1] - self.trail[self.trail.len() - 1 - w]).length()
+                < self.config.stuck_distance_m;
+        let looping = self.map.visits()[self.map.agent_cell()] > self.config.loop_visits;
+        stuck || looping
+    }
+
+    /// The goal cells of the highest-priority target that has any.
+    fn choose_target(&mut self) -> Option<Target> {
+        let reach = (self.config.on_receptacle_m / self.config.map.cell_m).round() as usize;
+        let mut cells = std::mem::take(&mut self.cells);
+        object_on_start_receptacle(&self.map, reach, &mut cells);
+        cells.retain(|&k| self.blacklist[k] == 0);
+        let mut target = (!cells.is_empty()).then_some(Target::Object);
+        if target.is_none() && self.config.visit_receptacles {
+            start_receptacles_not_close(&self.map, &self.blacklist, &mut cells);
+            target = (!cells.is_empty()).then_some(Target::Receptacle);
+        }
+        if target.is_none() {
+            self.map.frontier(&mut cells);
+            cells.retain(|&k| self.blacklist[k] == 0);
+            target = (!cells.is_empty()).then_some(Target::Frontier);
+        }
+        self.cells = cells;
+        target
+    }
+
+    fn decide(&mut self) -> Action {
+        if self.steps <= self.config.panorama_turns {
+            return Action::TurnLeft;
+        }
+        for _attempt in 0..4 {
+            let Some(target) = self.choose_target() else {
+                self.stop_reason = Some("nothing_left_to_explore");
+                return Action::Stop;
+            };
+            let cells = std::mem::take(&mut self.cells);
+            let radius = match target {
+                Target::Object => self.config.object_radius_m,
+                Target::Receptacle => self.config.receptacle_radius_m,
+                Target::Frontier => 0.0,
+            };
+            let mut plan = self.plan_to(&cells, radius);
+            if plan.no_path && target == Target::Object {
+                plan = self.plan_to(&cells, self.config.object_far_radius_m);
+            }
+            self.last_target = Some(match target {
+                Target::Object => "object",
+                Target::Receptacle => "receptacle",
+                Target::Frontier => "frontier",
+            });
+            self.last_plan = Some(plan);
+            let failing =
+                self.config.blacklist_failing_goals && self.failing() && target != Target::Object;
+            let action = if plan.no_path || failing {
+                None
+            } else if target == Target::Object
+                && (plan.reached
+                    || plan.distance_m <= self.config.reach_tolerance_m
+                    || self.final_approach
+                    || self.blocked_near(&cells))
+            {
+                self.final_approach = true;
+                Some(self.face_and_stop(&cells))
+            } else if plan.reached {
+                // A reached receptacle or frontier is marked by the map itself (been-close,
+                // explored) on the next update; turn to look meanwhile.
+                Some(Action::TurnLeft)
+            } else {
+                Some(plan.action)
+            };
+            if let Some(a) = action {
+                self.cells = cells;
+                return a;
+            }
+            if !self.config.blacklist_failing_goals {
+                self.stop_reason = Some(if target == Target::Frontier {
+                    "no_reachable_frontier"
+                } else {
+                    "no_path_to_goal"
+                });
+                self.cells = cells;
+                return Action::Stop;
+            }
+            self.blacklist_nearest(&cells);
+            if plan.no_path {
+                // Nothing of this target is reachable: blacklist all of it.
+                for &k in &cells {
+                    self.blacklist[k] = 1;
+                }
+            }
+            self.trail.clear();
+            self.cells = cells;
+        }
+        self.stop_reason = Some("all_goals_failing");
+        Action::Stop
+    }
+
+    /// Whether the last forward move was blocked within `blocked_near_object_m` of `cells`.
+    fn blocked_near(&self, cells: &[usize]) -> bool {
+        if !self.blocked {
+            return false;
+        }
+        let g = self.map.geometry();
+        let p = self.map.pose();
+        let here = Vec2::new(p.x, p.y);
+        let r2 = self.config.blocked_near_object_m.powi(2);
+        cells
+            .iter()
+            .any(|&k| (g.center(k / g.cols, k % g.cols) - here).length_squared() <= r2)
+    }
+
+    fn face_and_stop(&mut self, cells: &[usize]) -> Action {
+        let err = heading_error_to(&self.map, cells).unwrap_or(0.0);
+        if err.abs() < self.config.stop_facing_deg.to_radians() {
+            self.stop_reason = Some("stopped_at_target");
+            Action::Stop
+        } else if err > 0.0 {
+            Action::TurnLeft
+        } else {
+            Action::TurnRight
+        }
+    }
+
+    fn set_distribution(&mut self, chosen: Action) {
+        let mut p = [0.05f32; 4];
+        if chosen == Action::Stop {
+            p[Action::Stop.index()] = 0.85;
+        } else {
+            p[chosen.index()] = 0.7;
+            let runner_up = match chosen {
+                Action::MoveForward => match heading_error_to(&self.map, &self.cells) {
+                    Some(e) if e < 0.0 => Action::TurnRight,
+                    _ => Action::TurnLeft,
+                },
+                _ => Action::MoveForward,
+            };
+            p[runner_up.index()] = 0.15;
+            let other = Action::ALL
+                .into_iter()
+                .find(|a| *a != chosen && *a != runner_up && *a != Action::Stop)
+                .unwrap_or(Action::TurnLeft);
+            p[other.index()] = 0.1;
+        }
+        self.distribution = p;
+    }
+}
+
+impl Agent for RuleAgent {
+    fn reset(&mut self, goal: Goal) {
+        self.map.reset();
+        self.blacklist.fill(0);
+        self.vocabulary = Some(Vocabulary::for_goal(goal));
+        self.steps = 0;
+        self.last_action = None;
+        self.trail.clear();
+        self.stop_reason = None;
+        self.blocked = false;
+        self.final_approach = false;
+    }
+
+    fn act(&mut self, percept: &Percept<'_>) -> Action {
+        let vocabulary = self
+            .vocabulary
+            .get_or_insert_with(|| Vocabulary::for_goal(percept.observation.goal))
+            .clone();
+        if self
+            .map
+            .update(
+                percept.observation,
+                percept.detections,
+                &vocabulary,
+                self.last_action,
+            )
+            .is_err()
+        {
+            // A frame the map cannot use (wrong shape) is skipped rather than fatal.
+            self.stop_reason = None;
+        }
+        let p = Vec2::new(self.map.pose().x, self.map.pose().y);
+        self.blocked = self.last_action == Some(Action::MoveForward)
+            && self.trail.last().is_some_and(|q| (*q - p).length() < 0.2);
+        self.trail.push(p);
+        self.steps += 1;
+        let action = self.decide();
+        self.set_distribution(action);
+        self.last_action = Some(action);
+        action
+    }
+
+    fn action_distribution(&self) -> Option<[f32; 4]> {
+        Some(self.distribution)
+    }
+
+    fn stop_reason(&self) -> Option<&'static str> {
+        self.stop_reason
+    }
+}

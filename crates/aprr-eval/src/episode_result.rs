@@ -1,0 +1,48 @@
+//! One line of `episodes.jsonl`.
+
+use serde::{Deserialize, Serialize};
+
+/// The record of one finished episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    /// Episode id.
+    pub episode: u32,
+    /// Home index.
+    pub home: u32,
+    /// The instruction, e.g. "cup on table (then to sink)".
+    pub goal: String,
+    /// Success (SPEC section 2).
+    pub success: bool,
+    /// Oriented success (paper Eq. 9).
+    pub oriented_success: bool,
+    /// Euclidean distance to the nearest candidate's centre (m).
+    pub dtg: f32,
+    /// Geodesic distance to the nearest viewpoint (m).
+    pub dtg_geo: f32,
+    /// Pick-goal coverage of the final frame.
+    pub pic: f32,
+    /// Success weighted by path length.
+    pub spl: f32,
+    /// Steps taken.
+    pub steps: u32,
+    /// Rejected moves.
+    pub collisions: u32,
+    /// Path travelled (m).
+    pub path_length_m: f32,
+    /// Geodesic distance from the start to the nearest viewpoint (m).
+    pub shortest_path_m: f32,
+    /// Why it ended: `stop:<agent's reason>` or `max_steps`.
+    pub end_reason: String,
+    /// Wall time of the episode (s); the only field that differs between identical runs.
+    pub wall_s: f64,
+}
+
+impl EpisodeResult {
+    /// The record with its wall time zeroed (for comparing runs).
+    pub fn without_time(&self) -> Self {
+        Self {
+            wall_s: 0.0,
+            ..self.clone()
+        }
+    }
+}

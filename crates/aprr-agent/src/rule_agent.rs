@@ -125,6 +125,10 @@ pub struct RuleAgent {
     blocked: bool,
     /// Once near the object and blocked, the agent only turns to face it and stops.
     final_approach: bool,
+    /// The target object is detected in the current frame.
+    target_visible: bool,
+    /// Turns taken while facing the target without seeing it.
+    search_turns: u32,
 }
 
 impl RuleAgent {
@@ -148,6 +152,8 @@ impl RuleAgent {
             last_plan: None,
             blocked: false,
             final_approach: false,
+            target_visible: false,
+            search_turns: 0,
         })
     }
 
@@ -321,11 +327,17 @@ impl RuleAgent {
             .any(|&k| (g.center(k / g.cols, k % g.cols) - here).length_squared() <= r2)
     }
 
+    /// Turns to face the object; stops once facing it with the object in view (after up to four
+    /// turns either side looking for it when the map's direction shows nothing).
     fn face_and_stop(&mut self, cells: &[usize]) -> Action {
         let err = heading_error_to(&self.map, cells).unwrap_or(0.0);
-        if err.abs() < self.config.stop_facing_deg.to_radians() {
+        let facing = err.abs() < self.config.stop_facing_deg.to_radians();
+        if (facing && self.target_visible) || self.search_turns >= 4 {
             self.stop_reason = Some("stopped_at_target");
             Action::Stop
+        } else if facing {
+            self.search_turns += 1;
+            if self.search_turns % 2 == 1 { Action::TurnLeft } else { Action::TurnRight }
         } else if err > 0.0 {
             Action::TurnLeft
         } else {
@@ -368,6 +380,8 @@ impl Agent for RuleAgent {
         self.stop_reason = None;
         self.blocked = false;
         self.final_approach = false;
+        self.target_visible = false;
+        self.search_turns = 0;
     }
 
     fn act(&mut self, percept: &Percept<'_>) -> Action {
@@ -388,6 +402,8 @@ impl Agent for RuleAgent {
             // A frame the map cannot use (wrong shape) is skipped rather than fatal.
             self.stop_reason = None;
         }
+        let object = aprr_perception::Category::Object(percept.observation.goal.object);
+        self.target_visible = percept.detections.items.iter().any(|d| d.category == object);
         let p = Vec2::new(self.map.pose().x, self.map.pose().y);
         self.blocked = self.last_action == Some(Action::MoveForward)
             && self.trail.last().is_some_and(|q| (*q - p).length() < 0.2);

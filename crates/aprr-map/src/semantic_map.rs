@@ -83,6 +83,7 @@ pub struct SemanticMap {
     lattice: Vec<u32>,
     depth: Vec<f32>,
     filtered: Vec<f32>,
+    scratch_depths: Vec<f32>,
     explored_disk: Vec<(i32, i32)>,
     close_disk: Vec<(i32, i32)>,
     steps: u32,
@@ -127,6 +128,7 @@ impl SemanticMap {
             lattice: Vec::new(),
             depth: Vec::new(),
             filtered: Vec::new(),
+            scratch_depths: Vec::new(),
             steps: 0,
             config,
         })
@@ -311,6 +313,7 @@ impl SemanticMap {
         }
         self.depth.resize(self.rays.len(), 0.0);
         self.filtered.resize(self.rays.len(), 0.0);
+        self.scratch_depths.reserve(self.rays.len());
     }
 
     /// Gathers the subsampled depth and applies the 3x3 median filter (removing isolated depth
@@ -382,19 +385,39 @@ impl SemanticMap {
         }
     }
 
+    /// Projects the detections' mask pixels with their raw depth (the median-filtered depth mixes
+    /// the background in at object edges). Small-object masks keep only pixels within
+    /// `OBJECT_DEPTH_BAND` of their median depth, so mask pixels that spill onto the background
+    /// (a detector's boundary errors) do not smear the object across the map.
     fn project_detections(&mut self, detections: &Detections, vocabulary: &Vocabulary) {
+        const OBJECT_DEPTH_BAND: f32 = 0.25;
+        let mut depths = std::mem::take(&mut self.scratch_depths);
         for det in &detections.items {
-            let Some(role) = vocabulary.role(det.category) else {
-                continue;
-            };
+            let Some(role) = vocabulary.role(det.category) else { continue };
             let layer = Channel::of_role(role) as usize;
+            let valid = |d: f32| d > 0.0 && d <= self.config.max_depth_m;
+            let band = if role == GoalRole::Object {
+                depths.clear();
+                depths.extend(det.mask.iter().filter_map(|&px| {
+                    let i = self.lattice[px as usize];
+                    (i != u32::MAX).then(|| self.depth[i as usize]).filter(|&d| valid(d))
+                }));
+                if depths.is_empty() {
+                    continue;
+                }
+                let mid = depths.len() / 2;
+                let median = *depths.select_nth_unstable_by(mid, f32::total_cmp).1;
+                Some((median - OBJECT_DEPTH_BAND, median + OBJECT_DEPTH_BAND))
+            } else {
+                None
+            };
             for &px in &det.mask {
                 let i = self.lattice[px as usize];
                 if i == u32::MAX {
                     continue;
                 }
-                let d = self.filtered[i as usize];
-                if d <= 0.0 || d > self.config.max_depth_m {
+                let d = self.depth[i as usize];
+                if !valid(d) || band.is_some_and(|(lo, hi)| d < lo || d > hi) {
                     continue;
                 }
                 let (p, _) = self.point(i as usize, d);
@@ -403,6 +426,7 @@ impl SemanticMap {
                 }
             }
         }
+        self.scratch_depths = depths;
     }
 
     /// Explored and been-close disks, the visited trail, F and D.

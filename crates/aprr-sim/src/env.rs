@@ -136,12 +136,18 @@ impl Env {
     /// the first observation.
     pub fn reset(&mut self, episode: &Episode) -> SimResult<&Observation> {
         let home = self.library.get(episode.split, episode.home.0)?;
-        self.reset_in(home, episode)
+        let geometry = EpisodeGeometry::for_episode(&home, episode)?;
+        self.start(home, geometry, episode)
     }
 
-    /// Starts `episode` in a given home (a hand-built one, say) instead of the library's.
+    /// Starts `episode` in a given home (a hand-built one, say) instead of the library's. The start
+    /// need not connect to a viewpoint: hand-built homes may pose unsolvable episodes on purpose.
     pub fn reset_in(&mut self, home: Arc<Home>, episode: &Episode) -> SimResult<&Observation> {
-        let geometry = EpisodeGeometry::for_episode(&home, episode)?;
+        let geometry = EpisodeGeometry::for_episode_unchecked_path(&home, episode)?;
+        self.start(home, geometry, episode)
+    }
+
+    fn start(&mut self, home: Arc<Home>, geometry: EpisodeGeometry, episode: &Episode) -> SimResult<&Observation> {
         let candidate_ids = geometry
             .candidates
             .iter()

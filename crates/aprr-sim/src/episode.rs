@@ -68,6 +68,17 @@ impl EpisodeGeometry {
     /// The geometry of `episode`, checking that it can run: it has candidates and its start is
     /// navigable and connected to a viewpoint.
     pub fn for_episode(home: &Home, episode: &Episode) -> SimResult<Self> {
+        let g = Self::for_episode_unchecked_path(home, episode)?;
+        let p = glam::Vec2::new(episode.start.x, episode.start.y);
+        if !g.field.distance_at(p).is_finite() {
+            return Err(SimError::Episode { episode: episode.id.0, message: "no path from the start to any viewpoint".into() });
+        }
+        Ok(g)
+    }
+
+    /// As [`EpisodeGeometry::for_episode`] without the path check: for hand-built homes that hold
+    /// unsolvable episodes on purpose (tests of how agents give up).
+    pub fn for_episode_unchecked_path(home: &Home, episode: &Episode) -> SimResult<Self> {
         let bad = |message: String| SimError::Episode {
             episode: episode.id.0,
             message,
@@ -85,9 +96,6 @@ impl EpisodeGeometry {
                 "start ({:.2}, {:.2}) is not navigable",
                 p.x, p.y
             )));
-        }
-        if !g.field.distance_at(p).is_finite() {
-            return Err(bad("no path from the start to any viewpoint".into()));
         }
         Ok(g)
     }

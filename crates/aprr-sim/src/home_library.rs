@@ -31,6 +31,21 @@ impl HomeLibrary {
         &self.config
     }
 
+    /// Puts a hand-built home in slot (split, index) instead of the generated one; an error when
+    /// the slot is out of range or already holds a home.
+    pub fn insert(&self, split: Split, index: u32, home: Home) -> SimResult<()> {
+        let slots = match split {
+            Split::Train => &self.train,
+            Split::Val => &self.val,
+        };
+        let count = slots.len() as u32;
+        let slot = slots.get(index as usize).ok_or_else(|| SimError::HomeOutOfRange { split: split.name().into(), index, count })?;
+        slot.set(Some(Arc::new(home))).map_err(|_| SimError::Config {
+            field: format!("home {split} {index}"),
+            message: "already generated or inserted".into(),
+        })
+    }
+
     /// Home `index` of `split`, generated on first use.
     pub fn get(&self, split: Split, index: u32) -> SimResult<Arc<Home>> {
         let slots = match split {

@@ -86,6 +86,18 @@ impl Default for RuleConfig {
 }
 
 impl RuleConfig {
+    /// Reads a TOML file (missing fields take defaults, unknown fields are errors).
+    pub fn from_toml_file(path: &std::path::Path) -> Result<Self, aprr_map::MapError> {
+        let err = |message: String| aprr_map::MapError::Config {
+            field: path.display().to_string(),
+            message,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+        let c: Self = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+        c.map.validate()?;
+        Ok(c)
+    }
+
     /// The FBE baseline: nearest frontier until the target is seen on a start receptacle, then
     /// to it and stop; no panorama, no receptacle visits, no blacklist.
     pub fn fbe() -> Self {
@@ -337,7 +349,11 @@ impl RuleAgent {
             Action::Stop
         } else if facing {
             self.search_turns += 1;
-            if self.search_turns % 2 == 1 { Action::TurnLeft } else { Action::TurnRight }
+            if self.search_turns % 2 == 1 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            }
         } else if err > 0.0 {
             Action::TurnLeft
         } else {
@@ -403,7 +419,11 @@ impl Agent for RuleAgent {
             self.stop_reason = None;
         }
         let object = aprr_perception::Category::Object(percept.observation.goal.object);
-        self.target_visible = percept.detections.items.iter().any(|d| d.category == object);
+        self.target_visible = percept
+            .detections
+            .items
+            .iter()
+            .any(|d| d.category == object);
         let p = Vec2::new(self.map.pose().x, self.map.pose().y);
         self.blocked = self.last_action == Some(Action::MoveForward)
             && self.trail.last().is_some_and(|q| (*q - p).length() < 0.2);

@@ -41,6 +41,10 @@ pub struct Args {
     /// Simulator config (TOML).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Rule* / FBE config (TOML, e.g. configs/rule.toml); FBE switches off the panorama, the
+    /// receptacle visits and the blacklist.
+    #[arg(long)]
+    agent_config: Option<PathBuf>,
     /// Simulated-detector config (TOML), for `--perception sim-detector`.
     #[arg(long)]
     detector_config: Option<PathBuf>,
@@ -91,7 +95,10 @@ pub fn run(a: Args) -> Result<()> {
     };
     let config = EvalConfig {
         agent,
-        rule: RuleConfig::default(),
+        rule: match &a.agent_config {
+            Some(p) => RuleConfig::from_toml_file(p)?,
+            None => RuleConfig::default(),
+        },
         perception: PerceptionConfig {
             mode,
             sim_detector: detector,

@@ -89,12 +89,32 @@ fn eval_rejects_unknown_agents_perceptions_zero_episodes_and_unwritable_outputs(
     let o = out.to_str().unwrap();
     let (ok, text) = aprr(&["eval", "--agent", "magic", "--out", o]);
     assert!(!ok && text.contains("unknown agent `magic`"), "{text}");
-    let (ok, text) = aprr(&["eval", "--agent", "rule", "--perception", "x-ray", "--out", o]);
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--perception",
+        "x-ray",
+        "--out",
+        o,
+    ]);
     assert!(!ok && text.contains("unknown perception `x-ray`"), "{text}");
     let (ok, text) = aprr(&["eval", "--agent", "rule", "--episodes", "0", "--out", o]);
-    assert!(!ok && text.contains("--episodes must be at least 1"), "{text}");
-    let (ok, text) = aprr(&["eval", "--agent", "rule", "--out", "/proc/aprr-cannot-write-here"]);
-    assert!(!ok && text.contains("/proc/aprr-cannot-write-here"), "{text}");
+    assert!(
+        !ok && text.contains("--episodes must be at least 1"),
+        "{text}"
+    );
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--out",
+        "/proc/aprr-cannot-write-here",
+    ]);
+    assert!(
+        !ok && text.contains("/proc/aprr-cannot-write-here"),
+        "{text}"
+    );
     let (ok, text) = aprr(&["table", "--runs", "/no/such/run"]);
     assert!(!ok && text.contains("/no/such/run/summary.json"), "{text}");
 }
@@ -104,20 +124,70 @@ fn eval_writes_the_documented_files_and_table_reads_them() {
     let out = std::env::temp_dir().join(format!("aprr-cli-eval-ok-{}", std::process::id()));
     std::fs::remove_dir_all(&out).ok();
     let o = out.to_str().unwrap();
-    let (ok, text) = aprr(&["eval", "--agent", "fbe", "--perception", "gt", "--episodes", "2", "--max-steps", "60", "--threads", "1", "--viz", "1", "--out", o]);
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "fbe",
+        "--perception",
+        "gt",
+        "--episodes",
+        "2",
+        "--max-steps",
+        "60",
+        "--threads",
+        "1",
+        "--viz",
+        "1",
+        "--out",
+        o,
+    ]);
     assert!(ok, "{text}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for key in ["agent", "perception", "episodes", "sr", "dtg", "dtg_geo", "pic", "spl", "mean_steps", "wall_s"] {
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "agent",
+        "perception",
+        "episodes",
+        "sr",
+        "dtg",
+        "dtg_geo",
+        "pic",
+        "spl",
+        "mean_steps",
+        "wall_s",
+    ] {
         assert!(summary.get(key).is_some(), "summary lacks {key}");
     }
     assert_eq!(summary["episodes"], 2);
     let lines = std::fs::read_to_string(out.join("episodes.jsonl")).unwrap();
     assert_eq!(lines.lines().count(), 2);
-    for key in ["episode", "success", "oriented_success", "dtg", "dtg_geo", "pic", "spl", "steps", "collisions", "wall_s", "end_reason"] {
-        assert!(lines.lines().next().unwrap().contains(&format!("\"{key}\"")), "episode line lacks {key}");
+    for key in [
+        "episode",
+        "success",
+        "oriented_success",
+        "dtg",
+        "dtg_geo",
+        "pic",
+        "spl",
+        "steps",
+        "collisions",
+        "wall_s",
+        "end_reason",
+    ] {
+        assert!(
+            lines
+                .lines()
+                .next()
+                .unwrap()
+                .contains(&format!("\"{key}\"")),
+            "episode line lacks {key}"
+        );
     }
     assert!(out.join("report.md").is_file());
-    assert!(out.join("viz/episode_0000_topdown.png").is_file() && out.join("viz/episode_0000_frames.png").is_file());
+    assert!(
+        out.join("viz/episode_0000_topdown.png").is_file()
+            && out.join("viz/episode_0000_frames.png").is_file()
+    );
     let (ok, table) = aprr(&["table", "--runs", o, o]);
     assert!(ok && table.matches("| FBE | gt |").count() == 2, "{table}");
     std::fs::remove_dir_all(&out).ok();

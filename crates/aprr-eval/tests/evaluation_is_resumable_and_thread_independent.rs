@@ -13,7 +13,11 @@ fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
     EvalConfig {
         agent: AgentKind::Rule,
         rule: RuleConfig::default(),
-        perception: PerceptionConfig { mode, sim_detector: SimDetectorConfig::default(), onnx_model: None },
+        perception: PerceptionConfig {
+            mode,
+            sim_detector: SimDetectorConfig::default(),
+            onnx_model: None,
+        },
         sim,
         threads,
         out,
@@ -39,23 +43,46 @@ fn episodes() -> Vec<aprr_sim::Episode> {
 fn resumed_runs_match_uninterrupted_runs() {
     let eps = episodes();
     let whole = tmp("whole");
-    let s_whole = evaluate(&config(whole.clone(), 2, PerceptionMode::SimDetector), "val", &eps).unwrap();
+    let s_whole = evaluate(
+        &config(whole.clone(), 2, PerceptionMode::SimDetector),
+        "val",
+        &eps,
+    )
+    .unwrap();
     let parts = tmp("parts");
     // "Interrupted" after three episodes, with a half-written fourth line.
-    evaluate(&config(parts.clone(), 2, PerceptionMode::SimDetector), "val", &eps[..3]).unwrap();
+    evaluate(
+        &config(parts.clone(), 2, PerceptionMode::SimDetector),
+        "val",
+        &eps[..3],
+    )
+    .unwrap();
     let log = parts.join("episodes.jsonl");
     let mut text = std::fs::read_to_string(&log).unwrap();
     text.push_str("{\"episode\": 99, \"hom");
     std::fs::write(&log, text).unwrap();
-    let s_parts = evaluate(&config(parts.clone(), 1, PerceptionMode::SimDetector), "val", &eps).unwrap();
+    let s_parts = evaluate(
+        &config(parts.clone(), 1, PerceptionMode::SimDetector),
+        "val",
+        &eps,
+    )
+    .unwrap();
     let strip = |mut s: aprr_eval::Summary| {
         s.wall_s = 0.0;
         s.episode_wall_s = 0.0;
         s
     };
     assert_eq!(strip(s_whole), strip(s_parts));
-    let a: Vec<_> = read_results(&whole.join("episodes.jsonl")).unwrap().iter().map(|r| r.without_time()).collect();
-    let b: Vec<_> = read_results(&log).unwrap().iter().map(|r| r.without_time()).collect();
+    let a: Vec<_> = read_results(&whole.join("episodes.jsonl"))
+        .unwrap()
+        .iter()
+        .map(|r| r.without_time())
+        .collect();
+    let b: Vec<_> = read_results(&log)
+        .unwrap()
+        .iter()
+        .map(|r| r.without_time())
+        .collect();
     assert_eq!(a, b);
     assert!(whole.join("summary.json").is_file() && whole.join("report.md").is_file());
     for d in [whole, parts] {
@@ -69,11 +96,22 @@ fn one_and_two_threads_give_identical_logs() {
     let (one, two) = (tmp("one"), tmp("two"));
     evaluate(&config(one.clone(), 1, PerceptionMode::Gt), "val", &eps).unwrap();
     evaluate(&config(two.clone(), 2, PerceptionMode::Gt), "val", &eps).unwrap();
-    let a: Vec<_> = read_results(&one.join("episodes.jsonl")).unwrap().iter().map(|r| r.without_time()).collect();
-    let b: Vec<_> = read_results(&two.join("episodes.jsonl")).unwrap().iter().map(|r| r.without_time()).collect();
+    let a: Vec<_> = read_results(&one.join("episodes.jsonl"))
+        .unwrap()
+        .iter()
+        .map(|r| r.without_time())
+        .collect();
+    let b: Vec<_> = read_results(&two.join("episodes.jsonl"))
+        .unwrap()
+        .iter()
+        .map(|r| r.without_time())
+        .collect();
     assert_eq!(a.len(), 6);
     assert_eq!(a, b);
-    assert!(a.windows(2).all(|w| w[0].episode < w[1].episode), "in episode order");
+    assert!(
+        a.windows(2).all(|w| w[0].episode < w[1].episode),
+        "in episode order"
+    );
     for d in [one, two] {
         std::fs::remove_dir_all(d).ok();
     }

@@ -34,15 +34,31 @@ const ROOM: &str = "
 fn finds_a_visible_target_and_stops_at_a_viewpoint() {
     let config = SimConfig::default();
     let library = Arc::new(HomeLibrary::new(config.clone()));
-    library.insert(Split::Train, 0, home_from_ascii(ROOM, 0.5, &config).unwrap()).unwrap();
-    let episode = Episode { id: EpisodeId(0), split: Split::Train, home: HomeIndex(0), start: Pose2::new(1.25, 2.25, 0.0), goal: goal() };
+    library
+        .insert(
+            Split::Train,
+            0,
+            home_from_ascii(ROOM, 0.5, &config).unwrap(),
+        )
+        .unwrap();
+    let episode = Episode {
+        id: EpisodeId(0),
+        split: Split::Train,
+        home: HomeIndex(0),
+        start: Pose2::new(1.25, 2.25, 0.0),
+        goal: goal(),
+    };
     let mut env = Env::new(library);
     let mut agent = RuleAgent::new(RuleConfig::default()).unwrap();
-    let (result, trajectory) = run_episode(&mut env, &mut GtDetector::new(), &mut agent, &episode, 0).unwrap();
+    let (result, trajectory) =
+        run_episode(&mut env, &mut GtDetector::new(), &mut agent, &episode, 0).unwrap();
     assert!(result.success, "{result:?}");
     assert_eq!(result.end_reason, "stop:stopped_at_target");
     assert!(result.steps < 200, "{} steps", result.steps);
-    assert!(result.pic > 0.001 && result.spl > 0.0 && result.dtg < 1.2, "{result:?}");
+    assert!(
+        result.pic > 0.001 && result.spl > 0.0 && result.dtg < 1.2,
+        "{result:?}"
+    );
     assert_eq!(trajectory.poses.len() as u32, result.steps + 1);
 }
 
@@ -63,18 +79,41 @@ fn an_unreachable_target_ends_with_a_reason_before_the_step_limit() {
     let config = SimConfig::default();
     let home = Arc::new(home_from_ascii(SEALED, 0.5, &config).unwrap());
     let library = Arc::new(HomeLibrary::new(config));
-    let episode = Episode { id: EpisodeId(0), split: Split::Train, home: HomeIndex(0), start: Pose2::new(1.75, 2.0, 0.0), goal: goal() };
+    let episode = Episode {
+        id: EpisodeId(0),
+        split: Split::Train,
+        home: HomeIndex(0),
+        start: Pose2::new(1.75, 2.0, 0.0),
+        goal: goal(),
+    };
     let mut env = Env::new(library);
     env.reset_in(home, &episode).unwrap();
     let mut agent = RuleAgent::new(RuleConfig::default()).unwrap();
     agent.reset(episode.goal);
-    let (mut detector, vocab, mut dets) = (GtDetector::new(), Vocabulary::for_goal(episode.goal), Detections::default());
+    let (mut detector, vocab, mut dets) = (
+        GtDetector::new(),
+        Vocabulary::for_goal(episode.goal),
+        Detections::default(),
+    );
     let mut last = None;
     for _ in 0..800 {
         let action = {
             let obs = env.observation().unwrap();
-            detector.detect(&DetectorInput { rgb: &obs.rgb, depth: &obs.depth, truth: env.ground_truth() }, &vocab, &mut dets).unwrap();
-            agent.act(&Percept { observation: obs, detections: &dets })
+            detector
+                .detect(
+                    &DetectorInput {
+                        rgb: &obs.rgb,
+                        depth: &obs.depth,
+                        truth: env.ground_truth(),
+                    },
+                    &vocab,
+                    &mut dets,
+                )
+                .unwrap();
+            agent.act(&Percept {
+                observation: obs,
+                detections: &dets,
+            })
         };
         let r = env.step(action).unwrap();
         last = Some(r.privileged);
@@ -83,8 +122,18 @@ fn an_unreachable_target_ends_with_a_reason_before_the_step_limit() {
         }
     }
     let last = last.unwrap();
-    assert_eq!(last.end, Some(EndReason::Stop), "the agent gave up by itself");
+    assert_eq!(
+        last.end,
+        Some(EndReason::Stop),
+        "the agent gave up by itself"
+    );
     assert!(last.steps < 400, "it took {} steps", last.steps);
     assert!(!last.success_if_stopped);
-    assert!(agent.stop_reason().is_some_and(|r| r.contains("nothing_left") || r.contains("failing")), "{:?}", agent.stop_reason());
+    assert!(
+        agent
+            .stop_reason()
+            .is_some_and(|r| r.contains("nothing_left") || r.contains("failing")),
+        "{:?}",
+        agent.stop_reason()
+    );
 }

@@ -393,14 +393,18 @@ impl SemanticMap {
         const OBJECT_DEPTH_BAND: f32 = 0.25;
         let mut depths = std::mem::take(&mut self.scratch_depths);
         for det in &detections.items {
-            let Some(role) = vocabulary.role(det.category) else { continue };
+            let Some(role) = vocabulary.role(det.category) else {
+                continue;
+            };
             let layer = Channel::of_role(role) as usize;
             let valid = |d: f32| d > 0.0 && d <= self.config.max_depth_m;
             let band = if role == GoalRole::Object {
                 depths.clear();
                 depths.extend(det.mask.iter().filter_map(|&px| {
                     let i = self.lattice[px as usize];
-                    (i != u32::MAX).then(|| self.depth[i as usize]).filter(|&d| valid(d))
+                    (i != u32::MAX)
+                        .then(|| self.depth[i as usize])
+                        .filter(|&d| valid(d))
                 }));
                 if depths.is_empty() {
                     continue;

@@ -147,7 +147,12 @@ impl Env {
         self.start(home, geometry, episode)
     }
 
-    fn start(&mut self, home: Arc<Home>, geometry: EpisodeGeometry, episode: &Episode) -> SimResult<&Observation> {
+    fn start(
+        &mut self,
+        home: Arc<Home>,
+        geometry: EpisodeGeometry,
+        episode: &Episode,
+    ) -> SimResult<&Observation> {
         let candidate_ids = geometry
             .candidates
             .iter()

@@ -71,7 +71,10 @@ impl EpisodeGeometry {
         let g = Self::for_episode_unchecked_path(home, episode)?;
         let p = glam::Vec2::new(episode.start.x, episode.start.y);
         if !g.field.distance_at(p).is_finite() {
-            return Err(SimError::Episode { episode: episode.id.0, message: "no path from the start to any viewpoint".into() });
+            return Err(SimError::Episode {
+                episode: episode.id.0,
+                message: "no path from the start to any viewpoint".into(),
+            });
         }
         Ok(g)
     }

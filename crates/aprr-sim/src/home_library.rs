@@ -39,11 +39,18 @@ impl HomeLibrary {
             Split::Val => &self.val,
         };
         let count = slots.len() as u32;
-        let slot = slots.get(index as usize).ok_or_else(|| SimError::HomeOutOfRange { split: split.name().into(), index, count })?;
-        slot.set(Some(Arc::new(home))).map_err(|_| SimError::Config {
-            field: format!("home {split} {index}"),
-            message: "already generated or inserted".into(),
-        })
+        let slot = slots
+            .get(index as usize)
+            .ok_or_else(|| SimError::HomeOutOfRange {
+                split: split.name().into(),
+                index,
+                count,
+            })?;
+        slot.set(Some(Arc::new(home)))
+            .map_err(|_| SimError::Config {
+                field: format!("home {split} {index}"),
+                message: "already generated or inserted".into(),
+            })
     }
 
     /// Home `index` of `split`, generated on first use.

@@ -6,14 +6,7 @@ use std::path::Path;
 
 /// Writes an RGB image.
 pub fn save_rgb(path: &Path, img: &RgbImage) -> Result<()> {
-    image::save_buffer(
-        path,
-        &img.data,
-        img.width as u32,
-        img.height as u32,
-        image::ColorType::Rgb8,
-    )
-    .with_context(|| format!("writing {}", path.display()))
+    Ok(aprr_eval::save_rgb(path, img)?)
 }
 
 /// Writes depth as 16-bit grey in millimetres (0 = no return).

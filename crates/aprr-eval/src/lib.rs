@@ -19,3 +19,4 @@ pub use perception_factory::{PerceptionConfig, make_detector};
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
 pub use run_episode::{Trajectory, run_episode};
+pub use viz::save_rgb;

@@ -8,7 +8,8 @@ use aprr_types::RgbImage;
 use glam::Vec2;
 use std::path::Path;
 
-fn save(path: &Path, img: &RgbImage) -> EvalResult<()> {
+/// Writes an RGB image as PNG.
+pub fn save_rgb(path: &Path, img: &RgbImage) -> EvalResult<()> {
     image::save_buffer(
         path,
         &img.data,
@@ -52,7 +53,7 @@ pub fn write_viz(
     if let Some(last) = trajectory.poses.last() {
         top.pose(*last, [250, 200, 0]);
     }
-    save(
+    save_rgb(
         &dir.join(format!("episode_{:04}_topdown.png", episode.id.0)),
         &top.image,
     )?;
@@ -65,7 +66,7 @@ pub fn write_viz(
                 strip.data[dst..dst + 3 * w].copy_from_slice(&f.data[3 * r * w..3 * (r + 1) * w]);
             }
         }
-        save(
+        save_rgb(
             &dir.join(format!("episode_{:04}_frames.png", episode.id.0)),
             &strip,
         )?;

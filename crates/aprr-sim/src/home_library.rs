@@ -31,21 +31,26 @@ impl HomeLibrary {
         &self.config
     }
 
-    /// Puts a hand-built home in slot (split, index) instead of the generated one; an error when
-    /// the slot is out of range or already holds a home.
-    pub fn insert(&self, split: Split, index: u32, home: Home) -> SimResult<()> {
+    /// The slot of (split, index), or the out-of-range error.
+    fn slot(&self, split: Split, index: u32) -> SimResult<&OnceLock<Option<Arc<Home>>>> {
         let slots = match split {
             Split::Train => &self.train,
             Split::Val => &self.val,
         };
         let count = slots.len() as u32;
-        let slot = slots
+        slots
             .get(index as usize)
             .ok_or_else(|| SimError::HomeOutOfRange {
                 split: split.name().into(),
                 index,
                 count,
-            })?;
+            })
+    }
+
+    /// Puts a hand-built home in slot (split, index) instead of the generated one; an error when
+    /// the slot is out of range or already holds a home.
+    pub fn insert(&self, split: Split, index: u32, home: Home) -> SimResult<()> {
+        let slot = self.slot(split, index)?;
         slot.set(Some(Arc::new(home)))
             .map_err(|_| SimError::Config {
                 field: format!("home {split} {index}"),
@@ -55,18 +60,7 @@ impl HomeLibrary {
 
     /// Home `index` of `split`, generated on first use.
     pub fn get(&self, split: Split, index: u32) -> SimResult<Arc<Home>> {
-        let slots = match split {
-            Split::Train => &self.train,
-            Split::Val => &self.val,
-        };
-        let count = slots.len() as u32;
-        let slot = slots
-            .get(index as usize)
-            .ok_or_else(|| SimError::HomeOutOfRange {
-                split: split.name().into(),
-                index,
-                count,
-            })?;
+        let slot = self.slot(split, index)?;
         slot.get_or_init(|| generate_home(split, index, &self.config).ok().map(Arc::new))
             .clone()
             .ok_or_else(|| SimError::Generation {

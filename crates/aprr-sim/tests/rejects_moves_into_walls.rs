@@ -119,3 +119,16 @@ fn the_step_limit_ends_the_episode() {
         Some(aprr_sim::EndReason::MaxSteps)
     );
 }
+
+#[test]
+fn privileged_distances_point_at_the_candidate_and_its_viewpoints() {
+    let (mut env, home, episode) = setup();
+    let cup = home.objects[0].center.truncate();
+    env.reset_in(home, &episode).unwrap();
+    let p = env.privileged().unwrap();
+    let start = glam::Vec2::new(episode.start.x, episode.start.y);
+    assert!((p.distance_to_candidate - (cup - start).length()).abs() < 1e-5, "DTG is to the cup's centre");
+    let nearest = env.geometry().unwrap().nearest_viewpoint(start).unwrap().0;
+    assert!((p.euclidean_to_viewpoint - nearest).abs() < 1e-6);
+    assert!(p.geodesic_to_viewpoint >= nearest - 0.05, "geodesic is never much shorter than straight");
+}

@@ -2,9 +2,14 @@
 
 use aprr_map::{Channel, SemanticMap};
 
-/// Object cells within `reach_cells` of a start-receptacle cell (the goal "object on start
-/// receptacle"), in index order.
-pub fn object_on_start_receptacle(map: &SemanticMap, reach_cells: usize, out: &mut Vec<usize>) {
+/// Object cells seen in at least `min_frames` frames within `reach_cells` of a start-receptacle
+/// cell (the goal "object on start receptacle"), in index order.
+pub fn object_on_start_receptacle(
+    map: &SemanticMap,
+    reach_cells: usize,
+    min_frames: u8,
+    out: &mut Vec<usize>,
+) {
     out.clear();
     let g = map.geometry();
     let (obj, rec) = (
@@ -15,7 +20,7 @@ pub fn object_on_start_receptacle(map: &SemanticMap, reach_cells: usize, out: &m
     let k = reach_cells as i64;
     for r in r0..=r1 {
         for c in c0..=c1 {
-            if obj[g.index(r, c)] == 0 {
+            if obj[g.index(r, c)] == 0 || map.object_hits()[g.index(r, c)] < min_frames {
                 continue;
             }
             let near = (-k..=k).any(|dr| {

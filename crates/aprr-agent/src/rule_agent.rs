@@ -30,6 +30,12 @@ pub struct RuleConfig {
     pub visit_receptacles: bool,
     /// Blacklist goals the agent is stuck or looping on (UniTeam; FBE: false).
     pub blacklist_failing_goals: bool,
+    /// With nothing left to explore, go to the target seen anywhere, on whatever receptacle
+    /// (ours; FBE: false).
+    pub fall_back_to_any_object: bool,
+    /// Object cells count only once the target was seen there in this many frames (ours: 2; a
+    /// detector's false positives rarely repeat in one place).
+    pub min_object_frames: u8,
     /// Object cells count as "on the start receptacle" within this distance of one, metres (0.3).
     pub on_receptacle_m: f32,
     /// Goal region around the object, metres (0.5, home-robot), widened to `object_far_radius_m`
@@ -68,6 +74,8 @@ impl Default for RuleConfig {
             panorama_turns: 12,
             visit_receptacles: true,
             blacklist_failing_goals: true,
+            fall_back_to_any_object: true,
+            min_object_frames: 2,
             on_receptacle_m: 0.3,
             object_radius_m: 0.5,
             object_far_radius_m: 1.0,
@@ -141,6 +149,8 @@ pub struct RuleAgent {
     target_visible: bool,
     /// Turns taken while facing the target without seeing it.
     search_turns: u32,
+    /// The cell and its visit count when a goal was last given up there (loop detection).
+    loop_mark: (usize, u16),
 }
 
 impl RuleAgent {
@@ -166,6 +176,7 @@ impl RuleAgent {
             final_approach: false,
             target_visible: false,
             search_turns: 0,
+            loop_mark: (usize::MAX, 0),
         })
     }
 
@@ -184,15 +195,18 @@ impl RuleAgent {
             self.config.planner.dilation_cells,
             self.config.planner.replan_dilation_cells,
         );
-        let plan = self
-            .planner
-            .plan(&self.map, &GoalSpec { cells, radius_m }, d);
-        if plan.no_path {
-            self.planner
-                .plan(&self.map, &GoalSpec { cells, radius_m }, d_small)
-        } else {
-            plan
+        let goal = GoalSpec { cells, radius_m };
+        let plan = self.planner.plan(&self.map, &goal, d);
+        if !plan.no_path {
+            return plan;
         }
+        let plan = self.planner.plan(&self.map, &goal, d_small);
+        if !plan.no_path || self.map.collisions().iter().all(|&c| c == 0) {
+            return plan;
+        }
+        // Collision marks can close a doorway the robot only grazed: forget them and retry.
+        self.map.clear_collisions();
+        self.planner.plan(&self.map, &goal, d_small)
     }
 
     /// Blacklists a disk around the goal cell nearest to the agent.
@@ -230,15 +244,23 @@ impl RuleAgent {
         let stuck = self.trail.len() > w
             && (self.trail[self.trail.len() - 1] - self.trail[self.trail.len() - 1 - w]).length()
                 < self.config.stuck_distance_m;
-        let looping = self.map.visits()[self.map.agent_cell()] > self.config.loop_visits;
-        stuck || looping
+        // Looping: this cell gained `loop_visits` visits since the agent last gave up a goal
+        // here, so one busy cell (a doorway, a spot it turned on) triggers once, not every step.
+        let cell = self.map.agent_cell();
+        let visits = self.map.visits()[cell];
+        let since = if self.loop_mark.0 == cell {
+            visits.saturating_sub(self.loop_mark.1)
+        } else {
+            visits
+        };
+        stuck || since > self.config.loop_visits
     }
 
     /// The goal cells of the highest-priority target that has any.
     fn choose_target(&mut self) -> Option<Target> {
         let reach = (self.config.on_receptacle_m / self.config.map.cell_m).round() as usize;
         let mut cells = std::mem::take(&mut self.cells);
-        object_on_start_receptacle(&self.map, reach, &mut cells);
+        object_on_start_receptacle(&self.map, reach, self.config.min_object_frames, &mut cells);
         cells.retain(|&k| self.blacklist[k] == 0);
         let mut target = (!cells.is_empty()).then_some(Target::Object);
         if target.is_none() && self.config.visit_receptacles {
@@ -249,6 +271,17 @@ impl RuleAgent {
             self.map.frontier(&mut cells);
             cells.retain(|&k| self.blacklist[k] == 0);
             target = (!cells.is_empty()).then_some(Target::Frontier);
+        }
+        if target.is_none() && self.config.fall_back_to_any_object {
+            // Everything explored: the target seen anywhere (its receptacle may not have been
+            // recognised) beats giving up.
+            let obj = self.map.layer(aprr_map::Channel::Object);
+            cells.clear();
+            let hits = self.map.object_hits();
+            cells.extend((0..obj.len()).filter(|&k| {
+                obj[k] == 1 && hits[k] >= self.config.min_object_frames && self.blacklist[k] == 0
+            }));
+            target = (!cells.is_empty()).then_some(Target::Object);
         }
         self.cells = cells;
         target
@@ -312,6 +345,8 @@ impl RuleAgent {
                 return Action::Stop;
             }
             self.blacklist_nearest(&cells);
+            let here = self.map.agent_cell();
+            self.loop_mark = (here, self.map.visits()[here]);
             if plan.no_path {
                 // Nothing of this target is reachable: blacklist all of it.
                 for &k in &cells {
@@ -398,6 +433,7 @@ impl Agent for RuleAgent {
         self.final_approach = false;
         self.target_visible = false;
         self.search_turns = 0;
+        self.loop_mark = (usize::MAX, 0);
     }
 
     fn act(&mut self, percept: &Percept<'_>) -> Action {

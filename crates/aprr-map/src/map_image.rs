@@ -48,6 +48,9 @@ pub fn map_image(map: &SemanticMap, frontier: &[usize], path: &[usize], scale: u
             if map.layer(Channel::Obstacle)[k] == 1 {
                 color = [30, 30, 30];
             }
+            if map.collisions()[k] == 1 {
+                color = [150, 0, 0];
+            }
             for (ch, c) in SEMANTIC {
                 if map.layer(ch)[k] == 1 {
                     color = c;

@@ -188,7 +188,7 @@ impl Planner {
     /// `passable` = not within `d` cells (a disk) of an obstacle, via per-row prefix sums.
     fn dilate(&mut self, map: &SemanticMap, d: usize) {
         let g = map.geometry();
-        let obstacle = map.layer(Channel::Obstacle);
+        let (obstacle, collisions) = (map.layer(Channel::Obstacle), map.collisions());
         let [r0, c0, r1, c1] = self.window;
         let (rows, cols) = (r1 - r0 + 1, c1 - c0 + 1);
         // Prefix sums over the window widened by d on every side (clipped to the map).
@@ -200,7 +200,8 @@ impl Planner {
         for r in er0..=er1 {
             let row = &mut self.prefix[(r - er0) * pw..(r - er0 + 1) * pw];
             for c in ec0..=ec1 {
-                row[c - ec0 + 1] = row[c - ec0] + obstacle[g.index(r, c)] as u32;
+                let k = g.index(r, c);
+                row[c - ec0 + 1] = row[c - ec0] + (obstacle[k] | collisions[k]) as u32;
             }
         }
         self.passable.clear();

@@ -71,6 +71,13 @@ pub struct SemanticMap {
     config: MapConfig,
     geometry: GridGeometry,
     layers: Vec<Vec<u8>>,
+    /// Cells marked by collisions, kept apart from seen obstacles so that an agent can forget
+    /// them when they close a doorway (`clear_collisions`).
+    collisions: Vec<u8>,
+    /// Frames in which the target object was projected into each cell.
+    object_hits: Vec<u8>,
+    /// The last frame (1-based) that counted in `object_hits` for each cell.
+    object_frame: Vec<u32>,
     visits: Vec<u16>,
     density: Vec<u16>,
     pose: Pose2,
@@ -117,6 +124,9 @@ impl SemanticMap {
             explored_disk: disk(config.explored_radius_m),
             close_disk: disk(config.been_close_radius_m),
             layers: vec![vec![0; n * n]; Channel::ALL.len()],
+            collisions: vec![0; n * n],
+            object_hits: vec![0; n * n],
+            object_frame: vec![0; n * n],
             visits: vec![0; n * n],
             density: vec![0; n * n],
             geometry,
@@ -139,6 +149,9 @@ impl SemanticMap {
         for l in &mut self.layers {
             l.fill(0);
         }
+        self.collisions.fill(0);
+        self.object_hits.fill(0);
+        self.object_frame.fill(0);
         self.visits.fill(0);
         self.density.fill(0);
         self.pose = Pose2::default();
@@ -258,7 +271,26 @@ impl SemanticMap {
         Ok(())
     }
 
-    /// Marks cells 0.20-0.30 m ahead of `pose`, 0.30 m wide, as obstacle (SPEC section 5).
+    /// Cells marked as blocked by collisions, `[rows, cols]` of 0/1 (the planner treats them as
+    /// obstacles).
+    pub fn collisions(&self) -> &[u8] {
+        &self.collisions
+    }
+
+    /// In how many frames the target object was seen in each cell, `[rows, cols]` (saturating
+    /// at 255): agents can ignore one-frame detections, which is what false positives are.
+    pub fn object_hits(&self) -> &[u8] {
+        &self.object_hits
+    }
+
+    /// Forgets every collision mark.
+    pub fn clear_collisions(&mut self) {
+        self.collisions.fill(0);
+        self.object_hits.fill(0);
+        self.object_frame.fill(0);
+    }
+
+    /// Marks cells 0.20-0.30 m ahead of `pose`, 0.30 m wide, as blocked (SPEC section 5).
     pub fn mark_collision(&mut self, pose: Pose2) {
         let (fwd, left) = (
             Vec2::from_angle(pose.yaw),
@@ -271,7 +303,7 @@ impl SemanticMap {
             let mut b = -0.15;
             while b <= 0.15 + 1e-6 {
                 if let Some(i) = self.cell_index(base + fwd * a + left * b) {
-                    self.layers[Channel::Obstacle as usize][i] = 1;
+                    self.collisions[i] = 1;
                 }
                 b += step;
             }
@@ -427,6 +459,11 @@ impl SemanticMap {
                 let (p, _) = self.point(i as usize, d);
                 if let Some(k) = self.cell_index(p) {
                     self.layers[layer][k] = 1;
+                    // Count each cell once per frame: in how many frames the target was seen there.
+                    if role == GoalRole::Object && self.object_frame[k] != self.steps + 1 {
+                        self.object_frame[k] = self.steps + 1;
+                        self.object_hits[k] = self.object_hits[k].saturating_add(1);
+                    }
                 }
             }
         }

@@ -127,8 +127,14 @@ fn privileged_distances_point_at_the_candidate_and_its_viewpoints() {
     env.reset_in(home, &episode).unwrap();
     let p = env.privileged().unwrap();
     let start = glam::Vec2::new(episode.start.x, episode.start.y);
-    assert!((p.distance_to_candidate - (cup - start).length()).abs() < 1e-5, "DTG is to the cup's centre");
+    assert!(
+        (p.distance_to_candidate - (cup - start).length()).abs() < 1e-5,
+        "DTG is to the cup's centre"
+    );
     let nearest = env.geometry().unwrap().nearest_viewpoint(start).unwrap().0;
     assert!((p.euclidean_to_viewpoint - nearest).abs() < 1e-6);
-    assert!(p.geodesic_to_viewpoint >= nearest - 0.05, "geodesic is never much shorter than straight");
+    assert!(
+        p.geodesic_to_viewpoint >= nearest - 0.05,
+        "geodesic is never much shorter than straight"
+    );
 }

@@ -201,7 +201,7 @@ impl RuleAgent {
             return plan;
         }
         let plan = self.planner.plan(&self.map, &goal, d_small);
-        if !plan.no_path || self.map.collisions().iter().all(|&c| c == 0) {
+        if !plan.no_path || !self.map.has_collisions() {
             return plan;
         }
         // Collision marks can close a doorway the robot only grazed: forget them and retry.

@@ -74,6 +74,8 @@ pub struct SemanticMap {
     /// Cells marked by collisions, kept apart from seen obstacles so that an agent can forget
     /// them when they close a doorway (`clear_collisions`).
     collisions: Vec<u8>,
+    /// Cells set in `collisions`.
+    collision_marks: u32,
     /// Frames in which the target object was projected into each cell.
     object_hits: Vec<u8>,
     /// The last frame (1-based) that counted in `object_hits` for each cell.
@@ -125,6 +127,7 @@ impl SemanticMap {
             close_disk: disk(config.been_close_radius_m),
             layers: vec![vec![0; n * n]; Channel::ALL.len()],
             collisions: vec![0; n * n],
+            collision_marks: 0,
             object_hits: vec![0; n * n],
             object_frame: vec![0; n * n],
             visits: vec![0; n * n],
@@ -150,6 +153,7 @@ impl SemanticMap {
             l.fill(0);
         }
         self.collisions.fill(0);
+        self.collision_marks = 0;
         self.object_hits.fill(0);
         self.object_frame.fill(0);
         self.visits.fill(0);
@@ -283,11 +287,17 @@ impl SemanticMap {
         &self.object_hits
     }
 
+    /// Whether any collision mark is set.
+    pub fn has_collisions(&self) -> bool {
+        self.collision_marks > 0
+    }
+
     /// Forgets every collision mark.
     pub fn clear_collisions(&mut self) {
-        self.collisions.fill(0);
-        self.object_hits.fill(0);
-        self.object_frame.fill(0);
+        if self.collision_marks > 0 {
+            self.collisions.fill(0);
+            self.collision_marks = 0;
+        }
     }
 
     /// Marks cells 0.20-0.30 m ahead of `pose`, 0.30 m wide, as blocked (SPEC section 5).
@@ -303,6 +313,7 @@ impl SemanticMap {
             let mut b = -0.15;
             while b <= 0.15 + 1e-6 {
                 if let Some(i) = self.cell_index(base + fwd * a + left * b) {
+                    self.collision_marks += u32::from(self.collisions[i] == 0);
                     self.collisions[i] = 1;
                 }
                 b += step;

@@ -1,5 +1,6 @@
 //! The agent trait.
 
+use aprr_map::SemanticMap;
 use aprr_perception::Detections;
 use aprr_types::{Action, Goal, Observation};
 use std::str::FromStr;
@@ -24,6 +25,11 @@ pub trait Agent: Send {
     /// The agent's last decision as a distribution over [`Action::ALL`] (STOP, MOVE_FORWARD,
     /// TURN_LEFT, TURN_RIGHT), when it can serve as a rule model (APRR's A_rule, Eq. 5).
     fn action_distribution(&self) -> Option<[f32; 4]> {
+        None
+    }
+
+    /// The agent's semantic map, when it keeps one (for pictures of what it knew).
+    fn semantic_map(&self) -> Option<&SemanticMap> {
         None
     }
 

@@ -421,6 +421,10 @@ impl RuleAgent {
 }
 
 impl Agent for RuleAgent {
+    fn semantic_map(&self) -> Option<&SemanticMap> {
+        Some(&self.map)
+    }
+
     fn reset(&mut self, goal: Goal) {
         self.map.reset();
         self.blacklist.fill(0);

@@ -4,7 +4,7 @@ use crate::cmd_episodes::load_config;
 use crate::png::save_rgb;
 use crate::scripted_walk::record_walk;
 use anyhow::{Context, Result};
-use aprr_map::{GoalSpec, MapConfig, Planner, PlannerConfig, SemanticMap, map_image};
+use aprr_map::{GoalSpec, MapConfig, Overlay, Planner, PlannerConfig, SemanticMap, map_image};
 use aprr_perception::Vocabulary;
 use aprr_sim::{Env, HomeLibrary, val_episodes};
 use clap::Parser;
@@ -67,7 +67,17 @@ pub fn run(a: Args) -> Result<()> {
         planner.config().dilation_cells,
     );
     let path = planner.last_path(map.agent_cell(), map.geometry().cols);
-    let img = map_image(&map, &frontier, &path, 2);
+    let overlays = [
+        Overlay {
+            cells: &frontier,
+            color: [255, 140, 0],
+        },
+        Overlay {
+            cells: &path,
+            color: [220, 20, 20],
+        },
+    ];
+    let img = map_image(&map, &overlays, 2);
     save_rgb(&a.out.join("map.png"), &img)?;
     println!(
         "episode {} '{}' after {} steps: {} explored cells, {} frontier cells, plan to the nearest frontier {:.2} m ({}); wrote {}",

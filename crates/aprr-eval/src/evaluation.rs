@@ -222,7 +222,7 @@ fn run_one(
     let keep = if order < config.viz { 8 } else { 0 };
     let (result, trajectory) = run_episode(env, detector, agent, episode, keep)?;
     if order < config.viz {
-        write_viz(&config.out, env, episode, &trajectory)?;
+        write_viz(&config.out, env, episode, &trajectory, agent.semantic_map())?;
     }
     Ok(result)
 }

@@ -15,7 +15,7 @@ mod semantic_map;
 
 pub use config::{CameraIntrinsics, MapConfig, MapFile, PlannerConfig};
 pub use error::{MapError, MapResult};
-pub use map_image::map_image;
+pub use map_image::{Overlay, map_image};
 pub use planner::{GoalSpec, Plan, Planner};
 
 pub use semantic_map::{Channel, SemanticMap};

@@ -1,5 +1,6 @@
 //! Pictures of the semantic map: explored floor, obstacles, the visited trail, semantic channels,
-//! frontier cells and a planned path, cropped to the touched area. Image row 0 is the largest y.
+//! and overlays (frontier cells, a planned path, a trajectory, viewpoints), cropped to the touched
+//! area. Image row 0 is the largest y.
 
 use crate::semantic_map::{Channel, SemanticMap};
 use aprr_types::RgbImage;
@@ -12,9 +13,18 @@ const SEMANTIC: [(Channel, [u8; 3]); 4] = [
     (Channel::Object, [230, 30, 200]),
 ];
 
-/// Draws `map` with `frontier` and `path` cells (global indices) over it, cropped to the
-/// touched area plus a margin, `scale` pixels per cell.
-pub fn map_image(map: &SemanticMap, frontier: &[usize], path: &[usize], scale: usize) -> RgbImage {
+/// Cells (global indices) drawn in one colour over the map.
+#[derive(Clone, Copy, Debug)]
+pub struct Overlay<'a> {
+    /// Global cell indices.
+    pub cells: &'a [usize],
+    /// RGB colour.
+    pub color: [u8; 3],
+}
+
+/// Draws `map` with `overlays` over it (later ones on top), cropped to the touched area plus a
+/// margin, `scale` pixels per cell.
+pub fn map_image(map: &SemanticMap, overlays: &[Overlay<'_>], scale: usize) -> RgbImage {
     let g = map.geometry();
     let [r0, c0, r1, c1] = map.bbox();
     let (r0, c0) = (r0.saturating_sub(10), c0.saturating_sub(10));
@@ -62,11 +72,10 @@ pub fn map_image(map: &SemanticMap, frontier: &[usize], path: &[usize], scale: u
             paint(k, color);
         }
     }
-    for &k in frontier {
-        paint(k, [255, 140, 0]);
-    }
-    for &k in path {
-        paint(k, [220, 20, 20]);
+    for o in overlays {
+        for &k in o.cells {
+            paint(k, o.color);
+        }
     }
     paint(map.agent_cell(), [0, 180, 0]);
     img

@@ -1,0 +1,136 @@
+//! Network checkpoints as safetensors files (burn's store). The file's metadata carries the format
+//! name and version, the network config (TOML), and the training progress, so a checkpoint loads
+//! on its own: the shipped `models/rl_star.safetensors` is one.
+
+use crate::actor_critic::ActorCritic;
+use crate::error::{PolicyError, PolicyResult};
+use crate::net_config::NetConfig;
+use burn::prelude::*;
+use burn::store::{ModuleSnapshot, SafetensorsStore};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The format name written to every checkpoint.
+pub const CHECKPOINT_FORMAT: &str = "aprr-policy";
+/// The version of the format this build reads and writes.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+/// What a checkpoint says about itself.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckpointMeta {
+    /// The network's sizes.
+    pub net: NetConfig,
+    /// Environment steps trained on.
+    pub env_steps: u64,
+    /// PPO updates done.
+    pub updates: u64,
+    /// Free-form description (the training config's name).
+    pub note: String,
+}
+
+/// Writes `model` and `meta` to `path` (atomically: a scratch file renamed into place).
+pub fn save_checkpoint(
+    path: &Path,
+    model: &ActorCritic,
+    meta: &CheckpointMeta,
+) -> PolicyResult<()> {
+    let net = toml::to_string(&meta.net).map_err(|e| PolicyError::Config(e.to_string()))?;
+    let mut store = SafetensorsStore::from_file(path)
+        .overwrite(true)
+        .metadata("aprr_format", CHECKPOINT_FORMAT)
+        .metadata("aprr_format_version", CHECKPOINT_VERSION.to_string())
+        .metadata("net_config", net)
+        .metadata("env_steps", meta.env_steps.to_string())
+        .metadata("updates", meta.updates.to_string())
+        .metadata("note", meta.note.clone());
+    model.save_into(&mut store).map_err(|e| PolicyError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Reads a checkpoint: checks its format and version, builds the network its config describes
+/// and loads the weights, failing with the field at fault on any mismatch.
+pub fn load_checkpoint(
+    path: &Path,
+    device: &Device,
+) -> PolicyResult<(ActorCritic, CheckpointMeta)> {
+    let meta = read_meta(path)?;
+    let mut model = ActorCritic::new(&meta.net, device);
+    let mut store = SafetensorsStore::from_file(path).validate(true);
+    model
+        .load_from(&mut store)
+        .map_err(|e| bad(path, format!("weights do not fit net_config: {e}")))?;
+    Ok((model, meta))
+}
+
+/// Reads and checks the metadata of a checkpoint without its weights.
+pub fn read_meta(path: &Path) -> PolicyResult<CheckpointMeta> {
+    let m = read_header_metadata(path)?;
+    let get = |k: &str| {
+        m.get(k)
+            .ok_or_else(|| bad(path, format!("metadata field `{k}` is missing")))
+    };
+    let format = get("aprr_format")?;
+    if format != CHECKPOINT_FORMAT {
+        return Err(bad(
+            path,
+            format!("aprr_format is `{format}`, expected `{CHECKPOINT_FORMAT}`"),
+        ));
+    }
+    let version = get("aprr_format_version")?;
+    if version.parse::<u32>().ok() != Some(CHECKPOINT_VERSION) {
+        return Err(bad(
+            path,
+            format!("aprr_format_version is `{version}`, expected `{CHECKPOINT_VERSION}`"),
+        ));
+    }
+    let net: NetConfig =
+        toml::from_str(get("net_config")?).map_err(|e| bad(path, format!("net_config: {e}")))?;
+    net.validate().map_err(|e| bad(path, e))?;
+    let number = |k: &str| -> PolicyResult<u64> {
+        let v = get(k)?;
+        v.parse()
+            .map_err(|_| bad(path, format!("{k} is `{v}`, expected a whole number")))
+    };
+    Ok(CheckpointMeta {
+        net,
+        env_steps: number("env_steps")?,
+        updates: number("updates")?,
+        note: m.get("note").cloned().unwrap_or_default(),
+    })
+}
+
+/// The `__metadata__` of a safetensors file: an 8-byte little-endian header length, then a JSON
+/// header.
+fn read_header_metadata(path: &Path) -> PolicyResult<BTreeMap<String, String>> {
+    let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let not_safetensors = || bad(path, "not a safetensors file (bad header)".to_string());
+    let len: [u8; 8] = bytes
+        .get(..8)
+        .and_then(|b| b.try_into().ok())
+        .ok_or_else(not_safetensors)?;
+    let len = u64::from_le_bytes(len) as usize;
+    let header = bytes
+        .get(8..8usize.saturating_add(len))
+        .ok_or_else(not_safetensors)?;
+    let json: serde_json::Value = serde_json::from_slice(header).map_err(|_| not_safetensors())?;
+    let meta = json
+        .get("__metadata__")
+        .and_then(|m| m.as_object())
+        .ok_or_else(|| bad(path, "no __metadata__: not an aprr checkpoint".to_string()))?;
+    Ok(meta
+        .iter()
+        .filter_map(|(k, v)| v.as_str().map(|s| (k.clone(), s.to_string())))
+        .collect())
+}
+
+fn bad(path: &Path, message: String) -> PolicyError {
+    PolicyError::Checkpoint {
+        path: path.display().to_string(),
+        message,
+    }
+}

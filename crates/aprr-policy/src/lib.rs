@@ -1,0 +1,28 @@
+//! Neural policies on burn 0.22 (the pure-Rust `flex` CPU backend): the observation encoding
+//! ([`ObsBatch`], plain vectors), the actor-critic network with its LSTM ([`ActorCritic`]),
+//! safetensors checkpoints, batched inference behind a framework-free face ([`Policy`]), and
+//! the RL agent that runs a trained network behind the [`aprr_agent::Agent`] trait.
+
+mod actor_critic;
+mod checkpoint;
+mod error;
+mod net_config;
+mod obs_batch;
+mod policy;
+mod rl_agent;
+
+pub use actor_critic::{
+    ActorCritic, ActorCriticOutput, LstmState, float_tensor, int_tensor, to_vec,
+};
+pub use checkpoint::{
+    CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointMeta, load_checkpoint, read_meta,
+    save_checkpoint,
+};
+pub use error::{PolicyError, PolicyResult};
+pub use net_config::{ACTIONS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS};
+pub use obs_batch::{ObsBatch, ObsSlot, encode};
+pub use policy::{Policy, PolicyState, PolicyStep};
+pub use rl_agent::{ActionSelection, RlAgent, choose, sample_index};
+
+/// burn, re-exported for the trainer (autodiff, optimizers).
+pub use burn;

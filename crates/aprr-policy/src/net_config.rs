@@ -1,0 +1,161 @@
+//! Sizes of the actor-critic network (SPEC section 6: every size is a config value; the defaults
+//! train on 2 CPU cores, unlike the paper's ResNet18 + 2x512 LSTM).
+
+use serde::{Deserialize, Serialize};
+
+/// The network's sizes. Defaults are sized for training on 2 CPU cores.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetConfig {
+    /// Height of the egocentric image input (depth + 2 goal masks), pixels after block
+    /// down-sampling of the camera frame (160 / 4).
+    pub image_height: usize,
+    /// Width of the egocentric image input, pixels (120 / 4).
+    pub image_width: usize,
+    /// Output channels of the three image convolutions (5x5 stride 2, 3x3 stride 2, 3x3 stride 1).
+    pub conv_channels: [usize; 3],
+    /// Width of the image feature vector.
+    pub image_features: usize,
+    /// Side of the agent-centred down-sampled map input (cells); 0 disables the map branch
+    /// (RL* sees no map, SPEC section 6).
+    pub map_size: usize,
+    /// Map cells merged into one input cell (5 cm map cells: 8 gives 40 cm input cells).
+    pub map_factor: usize,
+    /// Width of the map feature vector (when the map branch is on).
+    pub map_features: usize,
+    /// Width of the pose feature vector (from GPS / 10 m and the compass's sin, cos).
+    pub pose_features: usize,
+    /// Width of the goal category embeddings (target object, start receptacle).
+    pub goal_embedding: usize,
+    /// Width of the previous-action embedding.
+    pub action_embedding: usize,
+    /// LSTM hidden (and cell) state width.
+    pub hidden: usize,
+    /// Depth (m) mapped to 1.0 in the depth channel; farther returns are clipped.
+    pub max_depth_m: f32,
+}
+
+impl Default for NetConfig {
+    fn default() -> Self {
+        Self {
+            image_height: 40,
+            image_width: 30,
+            conv_channels: [16, 32, 32],
+            image_features: 128,
+            map_size: 0,
+            map_factor: 8,
+            map_features: 64,
+            pose_features: 32,
+            goal_embedding: 16,
+            action_embedding: 8,
+            hidden: 128,
+            max_depth_m: 5.0,
+        }
+    }
+}
+
+/// Channels of the image input: depth, target-object mask, start-receptacle mask.
+pub const IMAGE_CHANNELS: usize = 3;
+/// Channels of the map input: obstacle, explored, target object, start receptacle.
+pub const MAP_CHANNELS: usize = 4;
+/// Pose features: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass.
+pub const POSE_INPUTS: usize = 4;
+/// Previous-action ids: the four actions and "none" at the episode start.
+pub const ACTION_IDS: usize = 5;
+/// The policy's actions ([`aprr_types::Action::ALL`]).
+pub const ACTIONS: usize = 4;
+
+impl NetConfig {
+    /// Values of one image input, `[3, H, W]`.
+    pub fn image_len(&self) -> usize {
+        IMAGE_CHANNELS * self.image_height * self.image_width
+    }
+
+    /// Values of one map input, `[4, M, M]` (0 when the map branch is off).
+    pub fn map_len(&self) -> usize {
+        MAP_CHANNELS * self.map_size * self.map_size
+    }
+
+    /// Checks the sizes, naming the first bad field.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("image_height", self.image_height),
+            ("image_width", self.image_width),
+            ("image_features", self.image_features),
+            ("pose_features", self.pose_features),
+            ("goal_embedding", self.goal_embedding),
+            ("action_embedding", self.action_embedding),
+            ("hidden", self.hidden),
+            ("map_factor", self.map_factor),
+        ];
+        for (name, v) in positive {
+            if v == 0 {
+                return Err(format!("net.{name} is 0, expected a positive size"));
+            }
+        }
+        if self.conv_channels.contains(&0) {
+            return Err("net.conv_channels has a 0, expected positive channel counts".into());
+        }
+        let (h, w) = conv_output(self.image_height, self.image_width);
+        if h == 0 || w == 0 {
+            return Err(format!(
+                "net.image_height x image_width = {}x{} is too small for the convolutions, expected at least 13x13",
+                self.image_height, self.image_width
+            ));
+        }
+        if self.map_size > 0 && self.map_size < 8 {
+            return Err(format!(
+                "net.map_size = {} is too small, expected 0 (off) or at least 8",
+                self.map_size
+            ));
+        }
+        if !(self.max_depth_m > 0.0) {
+            return Err(format!(
+                "net.max_depth_m = {}, expected > 0",
+                self.max_depth_m
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Spatial size after the three image convolutions (5x5/2, 3x3/2, 3x3/1, no padding).
+pub fn conv_output(h: usize, w: usize) -> (usize, usize) {
+    let step = |x: usize, k: usize, s: usize| if x < k { 0 } else { (x - k) / s + 1 };
+    let f = |x| step(step(step(x, 5, 2), 3, 2), 3, 1);
+    (f(h), f(w))
+}
+
+/// Spatial size after the two map convolutions (3x3/2, 3x3/2, no padding).
+pub fn map_conv_output(m: usize) -> usize {
+    let step = |x: usize| if x < 3 { 0 } else { (x - 3) / 2 + 1 };
+    step(step(m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_sizes_are_valid() {
+        let c = NetConfig::default();
+        c.validate().unwrap();
+        assert_eq!(conv_output(40, 30), (6, 4));
+        assert_eq!(c.image_len(), 3600);
+        assert_eq!(map_conv_output(32), 7);
+    }
+
+    #[test]
+    fn bad_sizes_name_the_field() {
+        let c = NetConfig {
+            hidden: 0,
+            ..NetConfig::default()
+        };
+        assert!(c.validate().unwrap_err().contains("net.hidden"));
+        let c = NetConfig {
+            image_height: 8,
+            ..NetConfig::default()
+        };
+        assert!(c.validate().unwrap_err().contains("image_height"));
+    }
+}

@@ -1,0 +1,202 @@
+//! A batch of encoded observations in plain vectors (the policy's input, framework-free), and the
+//! encoding of one percept into a batch slot.
+
+use crate::net_config::{MAP_CHANNELS, NetConfig, POSE_INPUTS};
+use aprr_agent::Percept;
+use aprr_map::{Channel, SemanticMap};
+use aprr_perception::{GoalRole, Vocabulary};
+use aprr_types::Action;
+
+/// `n` encoded observations, row-major.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObsBatch {
+    /// Batch size.
+    pub n: usize,
+    /// `[n, 3, H, W]`: depth / max depth, target-object mask fraction, start-receptacle mask
+    /// fraction, each in [0, 1].
+    pub image: Vec<f32>,
+    /// `[n, 4, M, M]` (empty when the map branch is off): obstacle, explored, object, start
+    /// receptacle around the agent, fractions of each input cell.
+    pub map: Vec<f32>,
+    /// `[n, 4]`: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass.
+    pub pose: Vec<f32>,
+    /// `[n]`: target object category index.
+    pub object: Vec<i64>,
+    /// `[n]`: start receptacle category index.
+    pub receptacle: Vec<i64>,
+    /// `[n]`: previous action index, 4 at the episode start.
+    pub prev_action: Vec<i64>,
+}
+
+impl ObsBatch {
+    /// A zeroed batch of `n` observations for `config`.
+    pub fn zeros(config: &NetConfig, n: usize) -> Self {
+        Self {
+            n,
+            image: vec![0.0; n * config.image_len()],
+            map: vec![0.0; n * config.map_len()],
+            pose: vec![0.0; n * POSE_INPUTS],
+            object: vec![0; n],
+            receptacle: vec![0; n],
+            prev_action: vec![4; n],
+        }
+    }
+
+    /// Copies observation `i` of `other` into slot `j` of this batch.
+    pub fn copy_slot(&mut self, j: usize, other: &ObsBatch, i: usize) {
+        let (il, ml) = (
+            other.image.len() / other.n,
+            other.map.len() / other.n.max(1),
+        );
+        self.image[j * il..(j + 1) * il].copy_from_slice(&other.image[i * il..(i + 1) * il]);
+        self.map[j * ml..(j + 1) * ml].copy_from_slice(&other.map[i * ml..(i + 1) * ml]);
+        self.pose[j * POSE_INPUTS..(j + 1) * POSE_INPUTS]
+            .copy_from_slice(&other.pose[i * POSE_INPUTS..(i + 1) * POSE_INPUTS]);
+        self.object[j] = other.object[i];
+        self.receptacle[j] = other.receptacle[i];
+        self.prev_action[j] = other.prev_action[i];
+    }
+
+    /// Appends all of `other`.
+    pub fn extend(&mut self, other: &ObsBatch) {
+        self.n += other.n;
+        self.image.extend_from_slice(&other.image);
+        self.map.extend_from_slice(&other.map);
+        self.pose.extend_from_slice(&other.pose);
+        self.object.extend_from_slice(&other.object);
+        self.receptacle.extend_from_slice(&other.receptacle);
+        self.prev_action.extend_from_slice(&other.prev_action);
+    }
+
+    /// An empty batch (n = 0) to [`extend`](Self::extend).
+    pub fn empty() -> Self {
+        Self::default()
+    }
+}
+
+/// One observation's slots in a batch, to write into.
+pub struct ObsSlot<'a> {
+    /// `[3, H, W]`.
+    pub image: &'a mut [f32],
+    /// `[4, M, M]` (empty when the map branch is off).
+    pub map: &'a mut [f32],
+    /// `[4]`.
+    pub pose: &'a mut [f32],
+    /// Target object, start receptacle, previous action ids.
+    pub ids: [&'a mut i64; 3],
+}
+
+impl ObsBatch {
+    /// Mutable views of the observations, one per slot, for parallel encoding.
+    pub fn slots_mut(&mut self, config: &NetConfig) -> Vec<ObsSlot<'_>> {
+        let (il, ml) = (config.image_len(), config.map_len());
+        let images = self.image.chunks_mut(il);
+        let maps: Vec<&mut [f32]> = if ml == 0 {
+            (0..self.n).map(|_| Default::default()).collect()
+        } else {
+            self.map.chunks_mut(ml).collect()
+        };
+        let poses = self.pose.chunks_mut(POSE_INPUTS);
+        let ids = self
+            .object
+            .iter_mut()
+            .zip(self.receptacle.iter_mut())
+            .zip(self.prev_action.iter_mut());
+        images
+            .zip(maps)
+            .zip(poses)
+            .zip(ids)
+            .map(|(((image, map), pose), ((o, r), a))| ObsSlot {
+                image,
+                map,
+                pose,
+                ids: [o, r, a],
+            })
+            .collect()
+    }
+}
+
+/// Encodes `percept` (and the previous action, and the agent's map when the map branch is on)
+/// into `slot`. The depth is block-averaged over valid returns, the masks are block fractions.
+pub fn encode(
+    config: &NetConfig,
+    percept: &Percept<'_>,
+    vocabulary: &Vocabulary,
+    prev_action: Option<Action>,
+    map: Option<&SemanticMap>,
+    slot: ObsSlot<'_>,
+) {
+    let obs = percept.observation;
+    let (h, w) = (obs.depth.height, obs.depth.width);
+    let (oh, ow) = (config.image_height, config.image_width);
+    let plane = oh * ow;
+    let image = slot.image;
+    image.fill(0.0);
+    let (depth, masks) = image.split_at_mut(plane);
+    let mut counts = vec![0u16; plane];
+    let cell = |r: usize, c: usize| (r * oh / h) * ow + c * ow / w;
+    for r in 0..h {
+        for c in 0..w {
+            let d = obs.depth.data[r * w + c];
+            if d > 0.0 {
+                let k = cell(r, c);
+                depth[k] += (d / config.max_depth_m).min(1.0);
+                counts[k] += 1;
+            }
+        }
+    }
+    for (d, &n) in depth.iter_mut().zip(&counts) {
+        *d = if n > 0 { *d / n as f32 } else { 1.0 };
+    }
+    let per_cell = (h as f32 / oh as f32) * (w as f32 / ow as f32);
+    for det in &percept.detections.items {
+        let channel = match vocabulary.role(det.category) {
+            Some(GoalRole::Object) => 0,
+            Some(GoalRole::StartReceptacle) => 1,
+            _ => continue,
+        };
+        let m = &mut masks[channel * plane..(channel + 1) * plane];
+        for &p in &det.mask {
+            let (r, c) = (p as usize / w, p as usize % w);
+            if r < h {
+                m[cell(r, c)] += 1.0 / per_cell;
+            }
+        }
+    }
+    masks.iter_mut().for_each(|v| *v = v.min(1.0));
+    let (s, co) = obs.compass.sin_cos();
+    slot.pose
+        .copy_from_slice(&[obs.gps[0] / 10.0, obs.gps[1] / 10.0, s, co]);
+    *slot.ids[0] = obs.goal.object.index() as i64;
+    *slot.ids[1] = obs.goal.start_receptacle.index() as i64;
+    *slot.ids[2] = prev_action.map_or(4, |a| a.index() as i64);
+    if let Some(map) = map.filter(|_| config.map_size > 0) {
+        encode_map(config, map, slot.map);
+    }
+}
+
+/// The agent-centred map crop, block-averaged by `map_factor`: `[4, M, M]`.
+fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
+    let side = config.map_size * config.map_factor;
+    let mut crop = Vec::new();
+    let plane = config.map_size * config.map_size;
+    let channels = [
+        Channel::Obstacle,
+        Channel::Explored,
+        Channel::Object,
+        Channel::StartReceptacle,
+    ];
+    debug_assert_eq!(channels.len(), MAP_CHANNELS);
+    let norm = 1.0 / (config.map_factor * config.map_factor) as f32;
+    for (k, ch) in channels.into_iter().enumerate() {
+        map.local_crop_into(ch, side, &mut crop);
+        let o = &mut out[k * plane..(k + 1) * plane];
+        o.fill(0.0);
+        for r in 0..side {
+            for c in 0..side {
+                o[(r / config.map_factor) * config.map_size + c / config.map_factor] +=
+                    crop[r * side + c] * norm;
+            }
+        }
+    }
+}

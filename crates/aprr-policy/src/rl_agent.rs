@@ -1,0 +1,164 @@
+//! RL* as an [`Agent`]: a trained actor-critic run step by step on the agent's own percept (and
+//! its own semantic map when the network has a map branch).
+
+use crate::error::PolicyResult;
+use crate::net_config::ACTIONS;
+use crate::obs_batch::{ObsBatch, encode};
+use crate::policy::{Policy, PolicyState};
+use aprr_agent::{Agent, Percept};
+use aprr_map::{MapConfig, SemanticMap};
+use aprr_perception::Vocabulary;
+use aprr_types::{Action, Goal};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::hash::{DefaultHasher, Hash, Hasher};
+use std::path::Path;
+
+/// How the agent turns the policy's distribution into an action.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionSelection {
+    /// Sample from the distribution (habitat-baselines' evaluation), with a stream seeded by the
+    /// episode's goal, so results do not depend on which worker ran the episode.
+    #[default]
+    Sample,
+    /// The most probable action.
+    Greedy,
+}
+
+/// The RL agent.
+pub struct RlAgent {
+    policy: Policy,
+    state: PolicyState,
+    obs: ObsBatch,
+    vocabulary: Option<Vocabulary>,
+    map: Option<SemanticMap>,
+    prev_action: Option<Action>,
+    selection: ActionSelection,
+    rng: ChaCha8Rng,
+    distribution: [f32; 4],
+    steps: u32,
+}
+
+impl RlAgent {
+    /// The agent of the checkpoint at `path`.
+    pub fn from_checkpoint(path: &Path, selection: ActionSelection) -> PolicyResult<Self> {
+        let (policy, _) = Policy::from_checkpoint(path)?;
+        Self::new(policy, selection)
+    }
+
+    /// The agent of `policy`.
+    pub fn new(policy: Policy, selection: ActionSelection) -> PolicyResult<Self> {
+        let map = if policy.config().map_size > 0 {
+            Some(
+                SemanticMap::new(MapConfig::default())
+                    .map_err(|e| crate::PolicyError::Config(e.to_string()))?,
+            )
+        } else {
+            None
+        };
+        Ok(Self {
+            state: policy.initial_state(1),
+            obs: ObsBatch::zeros(policy.config(), 1),
+            policy,
+            vocabulary: None,
+            map,
+            prev_action: None,
+            selection,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            distribution: [0.25; 4],
+            steps: 0,
+        })
+    }
+}
+
+impl Agent for RlAgent {
+    fn reset(&mut self, goal: Goal) {
+        self.state = self.policy.initial_state(1);
+        self.vocabulary = Some(Vocabulary::for_goal(goal));
+        if let Some(m) = &mut self.map {
+            m.reset();
+        }
+        self.prev_action = None;
+        let mut h = DefaultHasher::new();
+        goal.hash(&mut h);
+        self.rng = ChaCha8Rng::seed_from_u64(h.finish());
+        self.steps = 0;
+    }
+
+    fn act(&mut self, percept: &Percept<'_>) -> Action {
+        let vocabulary = self
+            .vocabulary
+            .get_or_insert_with(|| Vocabulary::for_goal(percept.observation.goal));
+        if let Some(m) = &mut self.map {
+            // A wrong-shaped observation leaves the map as it was; the encoder below still runs.
+            let _ = m.update(
+                percept.observation,
+                percept.detections,
+                vocabulary,
+                self.prev_action,
+            );
+        }
+        let config = self.policy.config().clone();
+        let slot = self.obs.slots_mut(&config).pop().expect("one slot");
+        encode(
+            &config,
+            percept,
+            vocabulary,
+            self.prev_action,
+            self.map.as_ref(),
+            slot,
+        );
+        let keep = [if self.steps == 0 { 0.0 } else { 1.0 }];
+        let action = match self.policy.step(&self.obs, &mut self.state, &keep) {
+            Ok(step) => {
+                let mut p = [0.0f32; ACTIONS];
+                p.copy_from_slice(&step.probs[..ACTIONS]);
+                self.distribution = p;
+                choose(&p, self.selection, &mut self.rng)
+            }
+            // The encoder always fills the batch to the network's shapes.
+            Err(_) => Action::Stop,
+        };
+        self.prev_action = Some(action);
+        self.steps += 1;
+        action
+    }
+
+    fn action_distribution(&self) -> Option<[f32; 4]> {
+        Some(self.distribution)
+    }
+
+    fn semantic_map(&self) -> Option<&SemanticMap> {
+        self.map.as_ref()
+    }
+
+    fn stop_reason(&self) -> Option<&'static str> {
+        Some("policy")
+    }
+}
+
+/// An action from probabilities `p` (order of [`Action::ALL`]).
+pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng) -> Action {
+    let i = match selection {
+        ActionSelection::Greedy => (0..ACTIONS)
+            .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
+            .unwrap_or(0),
+        ActionSelection::Sample => sample_index(p, rng.random::<f32>()),
+    };
+    Action::from_index(i).unwrap_or(Action::Stop)
+}
+
+/// The index whose cumulative probability first exceeds `u` in [0, 1).
+pub fn sample_index(p: &[f32], u: f32) -> usize {
+    let total: f32 = p.iter().sum();
+    let mut acc = 0.0;
+    for (i, &q) in p.iter().enumerate() {
+        acc += q / total;
+        if u < acc {
+            return i;
+        }
+    }
+    p.len() - 1
+}

@@ -70,8 +70,21 @@ pub struct ActorCritic {
     critic: Linear,
 }
 
+/// Serialises seeded initialisations: burn's generator is seeded per device (possibly process
+/// wide), so two threads initialising at once would interleave their draws.
+static INIT_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 impl ActorCritic {
-    /// A freshly initialised network (`device.seed` first for reproducible weights).
+    /// A network initialised from `seed`: the same seed gives the same weights, whatever else
+    /// runs in the process.
+    pub fn seeded(config: &NetConfig, device: &Device, seed: u64) -> Self {
+        let _guard = INIT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+        device.seed(seed);
+        Self::new(config, device)
+    }
+
+    /// A freshly initialised network (weights from the device's generator; see
+    /// [`seeded`](Self::seeded) for reproducible ones).
     pub fn new(config: &NetConfig, device: &Device) -> Self {
         let [c1, c2, c3] = config.conv_channels;
         let (oh, ow) = conv_output(config.image_height, config.image_width);

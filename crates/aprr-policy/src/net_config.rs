@@ -99,7 +99,7 @@ impl NetConfig {
         let (h, w) = conv_output(self.image_height, self.image_width);
         if h == 0 || w == 0 {
             return Err(format!(
-                "net.image_height x image_width = {}x{} is too small for the convolutions, expected at least 13x13",
+                "net.image_height x image_width = {}x{} is too small for the convolutions, expected at least 17x17",
                 self.image_height, self.image_width
             ));
         }

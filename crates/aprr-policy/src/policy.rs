@@ -15,6 +15,11 @@ use std::path::Path;
 pub struct PolicyState(pub(crate) LstmState);
 
 impl PolicyState {
+    /// Zero state of `n` sequences of width `hidden` on `device`.
+    pub fn zeros(n: usize, hidden: usize, device: &Device) -> Self {
+        Self(LstmState::zeros(n, hidden, device))
+    }
+
     /// The hidden and cell states as `[n * hidden]` vectors (for rollout storage).
     pub fn to_vecs(&self) -> (Vec<f32>, Vec<f32>) {
         (to_vec(self.0.h.clone()), to_vec(self.0.c.clone()))

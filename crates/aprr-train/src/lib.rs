@@ -1,1 +1,28 @@
-//! PPO training.
+//! PPO training of the neural policies (SPEC section 7), CleanRL / DD-PPO style: vectorized
+//! environments with auto-reset ([`VecEnv`]: the ObjectNav task and a tiny corridor for tests),
+//! rollout storage, GAE, the clipped PPO losses, global-norm gradient clipping, Adam, resumable
+//! checkpoints, `metrics.jsonl` and learning curves.
+
+mod corridor;
+mod error;
+mod gae;
+mod grad_clip;
+mod ppo_loss;
+mod rollout;
+mod train_checkpoint;
+mod train_config;
+mod trainer;
+mod vec_env;
+
+pub use corridor::CorridorEnvs;
+pub use error::{TrainError, TrainResult};
+pub use gae::compute_gae;
+pub use grad_clip::{clip_global_norm, global_norm};
+pub use ppo_loss::{LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss};
+pub use rollout::{Rollout, explained_variance};
+pub use train_checkpoint::{
+    TRAIN_CHECKPOINT_VERSION, load_train_checkpoint, save_train_checkpoint,
+};
+pub use train_config::{TaskConfig, TrainConfig};
+pub use trainer::{STATS_WINDOW, Trainer, TrainerState, UpdateMetrics};
+pub use vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};

@@ -1,0 +1,172 @@
+//! The training configuration (`configs/rl_star.toml`): PPO's hyperparameters with SPEC section
+//! 7's defaults, the network's sizes and the task.
+
+use crate::error::{TrainError, TrainResult};
+use aprr_policy::NetConfig;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Seed of everything random in the run: weights, action sampling, minibatch order and the
+    /// training episode stream.
+    pub seed: u64,
+    /// Environments stepped in parallel (N).
+    pub num_envs: usize,
+    /// Steps per environment per rollout (128).
+    pub rollout_steps: usize,
+    /// Budget: environment steps to train for.
+    pub total_env_steps: u64,
+    /// Adam learning rate (3e-4).
+    pub lr: f64,
+    /// Adam epsilon (1e-5).
+    pub adam_eps: f32,
+    /// PPO clip range of the ratio and of the value (0.2).
+    pub clip: f32,
+    /// Epochs over each rollout (2).
+    pub epochs: usize,
+    /// Minibatches per epoch, split by environment so sequences stay whole (2).
+    pub minibatches: usize,
+    /// Value loss coefficient (0.5).
+    pub value_coef: f32,
+    /// Entropy coefficient (0.001).
+    pub entropy_coef: f32,
+    /// Global gradient norm clip (0.2).
+    pub max_grad_norm: f32,
+    /// Discount (0.99).
+    pub gamma: f32,
+    /// GAE lambda (0.95).
+    pub gae_lambda: f32,
+    /// Clip the value loss around the rollout's values (habitat-baselines: true).
+    pub clip_value_loss: bool,
+    /// Normalise advantages per minibatch (CleanRL: true).
+    pub normalize_advantages: bool,
+    /// Write a checkpoint every this many updates.
+    pub checkpoint_every: u64,
+    /// The network.
+    pub net: NetConfig,
+    /// The task.
+    pub task: TaskConfig,
+}
+
+/// The ObjectNav training task (RL*: habitat's nav-to-object reward).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TaskConfig {
+    /// Perception during training: `gt` or `sim-detector`.
+    pub perception: String,
+    /// Step limit of a training episode (800, as evaluation).
+    pub max_steps: u32,
+    /// Reward per step (-0.005).
+    pub slack_reward: f32,
+    /// Reward of a successful STOP (+10).
+    pub success_reward: f32,
+    /// Weight of the decrease of the geodesic distance to the nearest viewpoint (1.0 per m).
+    pub distance_weight: f32,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        Self {
+            perception: "gt".into(),
+            max_steps: 800,
+            slack_reward: -0.005,
+            success_reward: 10.0,
+            distance_weight: 1.0,
+        }
+    }
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            num_envs: 8,
+            rollout_steps: 128,
+            total_env_steps: 2_000_000,
+            lr: 3e-4,
+            adam_eps: 1e-5,
+            clip: 0.2,
+            epochs: 2,
+            minibatches: 2,
+            value_coef: 0.5,
+            entropy_coef: 0.001,
+            max_grad_norm: 0.2,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_value_loss: true,
+            normalize_advantages: true,
+            checkpoint_every: 10,
+            net: NetConfig::default(),
+            task: TaskConfig::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Reads a TOML file (missing fields take defaults, unknown fields are errors) and checks it.
+    pub fn from_toml_file(path: &Path) -> TrainResult<Self> {
+        let err = |message: String| TrainError::Config {
+            field: path.display().to_string(),
+            message,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+        let c: Self = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+        c.validate().map_err(|e| err(e.to_string()))?;
+        Ok(c)
+    }
+
+    /// Checks every value, naming the first bad field and what was expected.
+    pub fn validate(&self) -> TrainResult<()> {
+        let bad = |field: &str, message: String| {
+            Err(TrainError::Config {
+                field: field.into(),
+                message,
+            })
+        };
+        if self.num_envs == 0 || self.rollout_steps == 0 || self.epochs == 0 {
+            return bad(
+                "num_envs / rollout_steps / epochs",
+                "expected positive counts".into(),
+            );
+        }
+        if self.minibatches == 0 || self.num_envs % self.minibatches != 0 {
+            return bad(
+                "minibatches",
+                format!(
+                    "{} does not divide num_envs = {} (minibatches are whole environments)",
+                    self.minibatches, self.num_envs
+                ),
+            );
+        }
+        if !(self.lr > 0.0) || !(self.clip > 0.0) || !(self.max_grad_norm > 0.0) {
+            return bad("lr / clip / max_grad_norm", "expected > 0".into());
+        }
+        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
+            return bad("gamma / gae_lambda", "expected values in [0, 1]".into());
+        }
+        if self.checkpoint_every == 0 {
+            return bad("checkpoint_every", "expected at least 1".into());
+        }
+        if !["gt", "sim-detector"].contains(&self.task.perception.as_str()) {
+            return bad(
+                "task.perception",
+                format!(
+                    "`{}`, expected `gt` or `sim-detector`",
+                    self.task.perception
+                ),
+            );
+        }
+        self.net.validate().map_err(|m| TrainError::Config {
+            field: "net".into(),
+            message: m,
+        })
+    }
+
+    /// Environment steps per rollout (N * T).
+    pub fn batch_steps(&self) -> u64 {
+        (self.num_envs * self.rollout_steps) as u64
+    }
+}

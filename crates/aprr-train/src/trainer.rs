@@ -1,0 +1,430 @@
+//! PPO, read top to bottom like CleanRL's `ppo_atari_lstm.py`: collect a rollout with the current
+//! policy, compute GAE advantages, then `epochs` passes of minibatches of whole environment
+//! sequences (the LSTM re-run from the rollout's initial state, zeroed at episode starts), each a
+//! clipped-surrogate + value + entropy loss, global-norm clipping and an Adam step.
+
+use crate::error::TrainResult;
+use crate::gae::compute_gae;
+use crate::grad_clip::clip_global_norm;
+use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss};
+use crate::rollout::{Rollout, explained_variance, gather};
+use crate::train_config::TrainConfig;
+use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
+use aprr_policy::ActionSelection;
+use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use aprr_policy::burn::prelude::*;
+use aprr_policy::{ActorCritic, LstmState, ObsBatch, Policy, PolicyState, choose, float_tensor};
+use aprr_types::Action;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// Episodes averaged in the success and return statistics (habitat-baselines' window).
+pub const STATS_WINDOW: usize = 100;
+
+/// Diagnostics of one update (one line of `metrics.jsonl`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UpdateMetrics {
+    /// Updates done, this one included.
+    pub update: u64,
+    /// Environment steps so far.
+    pub env_steps: u64,
+    /// Wall time of the run so far (s), across resumes.
+    pub wall_s: f64,
+    /// Environment steps per second of this update, end to end.
+    pub steps_per_s: f64,
+    /// Episodes finished so far.
+    pub episodes: u64,
+    /// Mean return of the last (up to) 100 episodes.
+    pub mean_return: f32,
+    /// Success rate of the last (up to) 100 episodes.
+    pub success_rate: f32,
+    /// Mean length of the last (up to) 100 episodes.
+    pub mean_episode_steps: f32,
+    /// Clipped surrogate loss (mean over minibatches).
+    pub policy_loss: f32,
+    /// Value loss.
+    pub value_loss: f32,
+    /// Policy entropy (nats).
+    pub entropy: f32,
+    /// Approximate KL between the rollout and the updated policy.
+    pub approx_kl: f32,
+    /// Fraction of clipped ratios.
+    pub clipfrac: f32,
+    /// Explained variance of the returns by the rollout's values.
+    pub explained_variance: f32,
+    /// Global gradient norm before clipping (mean over minibatches).
+    pub grad_norm: f32,
+    /// This update's seconds in simulation (CPU seconds summed over environments).
+    pub sim_s: f64,
+    /// This update's seconds in perception, mapping and encoding (CPU seconds summed).
+    pub perception_s: f64,
+    /// This update's wall seconds stepping the environments (sim + perception, in parallel).
+    pub env_wall_s: f64,
+    /// This update's wall seconds of policy inference during the rollout.
+    pub inference_s: f64,
+    /// This update's wall seconds of learning (GAE + PPO epochs).
+    pub learning_s: f64,
+}
+
+/// The trainer's state besides the network and optimizer (saved in checkpoints).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainerState {
+    /// Updates done.
+    pub updates: u64,
+    /// Environment steps done.
+    pub env_steps: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Wall seconds so far.
+    pub wall_s: f64,
+    /// The sampling / shuffling stream: seed, stream and word position.
+    pub rng: ([u8; 32], u64, String),
+    /// LSTM hidden state of the environments `[N * hidden]`.
+    pub h: Vec<f32>,
+    /// LSTM cell state `[N * hidden]`.
+    pub c: Vec<f32>,
+    /// Per environment, 0 when its current observation starts an episode.
+    pub keep: Vec<f32>,
+    /// The last episodes' (return, success, steps).
+    pub window: Vec<(f32, bool, u32)>,
+}
+
+/// PPO on a [`VecEnv`].
+pub struct Trainer<E: VecEnv> {
+    config: TrainConfig,
+    envs: E,
+    device: Device,
+    model: ActorCritic,
+    optimizer: ModuleOptimizer,
+    rng: ChaCha8Rng,
+    state: PolicyState,
+    keep: Vec<f32>,
+    updates: u64,
+    env_steps: u64,
+    episodes: u64,
+    wall_s: f64,
+    window: VecDeque<EpisodeStats>,
+    rollout: Rollout,
+    obs: ObsBatch,
+    infos: Vec<StepInfo>,
+}
+
+impl<E: VecEnv> Trainer<E> {
+    /// A fresh run: weights from `config.seed`.
+    pub fn new(config: TrainConfig, envs: E) -> TrainResult<Self> {
+        config.validate()?;
+        let device = Device::flex().autodiff();
+        let model = ActorCritic::seeded(&config.net, &device, config.seed);
+        let optimizer = AdamConfig::new().with_epsilon(config.adam_eps).init();
+        let n = envs.num_envs();
+        let inference = Device::flex();
+        Ok(Self {
+            rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7070_0000),
+            state: PolicyState::zeros(n, config.net.hidden, &inference),
+            keep: vec![0.0; n],
+            obs: ObsBatch::zeros(&config.net, n),
+            infos: vec![StepInfo::default(); n],
+            config,
+            envs,
+            device,
+            model,
+            optimizer,
+            updates: 0,
+            env_steps: 0,
+            episodes: 0,
+            wall_s: 0.0,
+            window: VecDeque::new(),
+            rollout: Rollout::default(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// The network being trained.
+    pub fn model(&self) -> &ActorCritic {
+        &self.model
+    }
+
+    /// The environments.
+    pub fn envs(&self) -> &E {
+        &self.envs
+    }
+
+    /// Updates done.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// Environment steps done.
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+
+    /// Whether the budget of environment steps is spent.
+    pub fn finished(&self) -> bool {
+        self.env_steps >= self.config.total_env_steps
+    }
+
+    /// One PPO iteration: rollout, GAE, update. Returns its diagnostics.
+    pub fn update(&mut self) -> TrainResult<UpdateMetrics> {
+        let t0 = Instant::now();
+        let env_before = self.envs.timings();
+        let (inference_s, env_wall_s) = self.collect_rollout()?;
+        let t_learn = Instant::now();
+        let (advantages, returns) = self.advantages()?;
+        let losses = self.ppo_epochs(&advantages, &returns);
+        let learning_s = t_learn.elapsed().as_secs_f64();
+        self.updates += 1;
+        self.env_steps += self.config.batch_steps();
+        let elapsed = t0.elapsed().as_secs_f64();
+        self.wall_s += elapsed;
+        let env_after = self.envs.timings();
+        let w = self.window.len().max(1) as f32;
+        Ok(UpdateMetrics {
+            update: self.updates,
+            env_steps: self.env_steps,
+            wall_s: self.wall_s,
+            steps_per_s: self.config.batch_steps() as f64 / elapsed,
+            episodes: self.episodes,
+            mean_return: self.window.iter().map(|e| e.episode_return).sum::<f32>() / w,
+            success_rate: self.window.iter().filter(|e| e.success).count() as f32 / w,
+            mean_episode_steps: self.window.iter().map(|e| e.steps as f32).sum::<f32>() / w,
+            policy_loss: losses[0],
+            value_loss: losses[1],
+            entropy: losses[2],
+            approx_kl: losses[3],
+            clipfrac: losses[4],
+            grad_norm: losses[5],
+            explained_variance: explained_variance(&self.rollout.values, &returns),
+            sim_s: env_after.sim_s - env_before.sim_s,
+            perception_s: env_after.perception_s - env_before.perception_s,
+            env_wall_s,
+            inference_s,
+            learning_s,
+        })
+    }
+
+    /// Steps the environments `rollout_steps` times with actions sampled from the current
+    /// policy, storing everything PPO needs. Returns (inference, environment) wall seconds.
+    fn collect_rollout(&mut self) -> TrainResult<(f64, f64)> {
+        let (t, n) = (self.config.rollout_steps, self.envs.num_envs());
+        let policy = Policy::new(&self.model, self.config.net.clone());
+        let (h0, c0) = self.state.to_vecs();
+        self.rollout.start(t, n, h0, c0);
+        let (mut inference_s, mut env_s) = (0.0, 0.0);
+        let mut actions = vec![Action::Stop; n];
+        for _ in 0..t {
+            let t_env = Instant::now();
+            self.envs.observe(&self.config.net, &mut self.obs)?;
+            env_s += t_env.elapsed().as_secs_f64();
+            let t_inf = Instant::now();
+            let out = policy.step(&self.obs, &mut self.state, &self.keep)?;
+            inference_s += t_inf.elapsed().as_secs_f64();
+            self.rollout.obs.extend(&self.obs);
+            self.rollout.keep.extend_from_slice(&self.keep);
+            for (i, a) in actions.iter_mut().enumerate() {
+                let p: [f32; 4] = out.probs[4 * i..4 * i + 4].try_into().expect("4 actions");
+                *a = choose(&p, ActionSelection::Sample, &mut self.rng);
+                self.rollout.actions.push(a.index() as i64);
+                self.rollout.logp.push(p[a.index()].max(1e-12).ln());
+            }
+            self.rollout.values.extend_from_slice(&out.values);
+            let t_env = Instant::now();
+            self.envs.step(&actions, &mut self.infos)?;
+            env_s += t_env.elapsed().as_secs_f64();
+            self.record_step();
+        }
+        Ok((inference_s, env_s))
+    }
+
+    /// Stores one step's rewards and episode ends; episode ends zero the next state.
+    fn record_step(&mut self) {
+        for (i, info) in self.infos.iter().enumerate() {
+            self.rollout.rewards.push(info.reward);
+            self.rollout.dones.push(if info.done { 1.0 } else { 0.0 });
+            self.keep[i] = if info.done { 0.0 } else { 1.0 };
+            if let Some(e) = info.episode {
+                self.episodes += 1;
+                self.window.push_back(e);
+                if self.window.len() > STATS_WINDOW {
+                    self.window.pop_front();
+                }
+            }
+        }
+    }
+
+    /// GAE over the rollout, bootstrapped from the value of the observation after it.
+    fn advantages(&mut self) -> TrainResult<(Vec<f32>, Vec<f32>)> {
+        self.envs.observe(&self.config.net, &mut self.obs)?;
+        let policy = Policy::new(&self.model, self.config.net.clone());
+        let mut state = self.state.clone();
+        let last = policy.step(&self.obs, &mut state, &self.keep)?;
+        let r = &self.rollout;
+        Ok(compute_gae(
+            &r.rewards,
+            &r.values,
+            &r.dones,
+            &last.values,
+            self.config.gamma,
+            self.config.gae_lambda,
+        ))
+    }
+
+    /// `epochs` passes over minibatches of whole environments. Returns the means of
+    /// [policy loss, value loss, entropy, approx_kl, clipfrac, grad norm].
+    fn ppo_epochs(&mut self, advantages: &[f32], returns: &[f32]) -> [f32; 6] {
+        let c = &self.config;
+        let coefficients = LossCoefficients {
+            clip: c.clip,
+            value: c.value_coef,
+            entropy: c.entropy_coef,
+            clip_value: c.clip_value_loss,
+        };
+        let n = self.rollout.envs;
+        let per = n / c.minibatches;
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut sums = [0.0f32; 6];
+        let mut count = 0.0f32;
+        for _ in 0..c.epochs {
+            order.shuffle(&mut self.rng);
+            for envs in order.clone().chunks(per) {
+                let stats = self.minibatch(envs, advantages, returns, &coefficients);
+                sums.iter_mut().zip(stats).for_each(|(s, v)| *s += v);
+                count += 1.0;
+            }
+        }
+        sums.map(|s| s / count)
+    }
+
+    /// One gradient step on the sequences of `envs`.
+    fn minibatch(
+        &mut self,
+        envs: &[usize],
+        advantages: &[f32],
+        returns: &[f32],
+        coefficients: &LossCoefficients,
+    ) -> [f32; 6] {
+        let net = self.config.net.clone();
+        let (obs, index) = self.rollout.subset(&net, envs);
+        let rows = |v: &[f32]| -> Vec<f32> {
+            envs.iter()
+                .flat_map(|&e| v[e * net.hidden..(e + 1) * net.hidden].iter().copied())
+                .collect()
+        };
+        let m = envs.len();
+        let state = LstmState {
+            h: float_tensor(&rows(&self.rollout.h0), [m, net.hidden], &self.device),
+            c: float_tensor(&rows(&self.rollout.c0), [m, net.hidden], &self.device),
+        };
+        let keep = gather(&self.rollout.keep, &index);
+        let out = self
+            .model
+            .sequence(&net, &obs, state, &keep, self.rollout.steps, &self.device);
+        let mut adv = gather(advantages, &index);
+        if self.config.normalize_advantages {
+            normalize_advantages(&mut adv);
+        }
+        let (actions, old_logp) = (
+            gather(&self.rollout.actions, &index),
+            gather(&self.rollout.logp, &index),
+        );
+        let (old_values, returns) = (
+            gather(&self.rollout.values, &index),
+            gather(returns, &index),
+        );
+        let targets = LossTargets {
+            actions: &actions,
+            old_logp: &old_logp,
+            old_values: &old_values,
+            advantages: &adv,
+            returns: &returns,
+        };
+        let loss = ppo_loss(out.logits, out.values, &targets, coefficients);
+        let mut grads = GradientsParams::from_grads(loss.total.backward(), &self.model);
+        let norm = clip_global_norm(&self.model, &mut grads, self.config.max_grad_norm);
+        self.model = self
+            .optimizer
+            .step(self.config.lr, self.model.clone(), grads);
+        [
+            loss.policy,
+            loss.value,
+            loss.entropy,
+            loss.approx_kl,
+            loss.clipfrac,
+            norm,
+        ]
+    }
+}
+
+/// Access for checkpointing (in `train_checkpoint.rs`).
+impl<E: VecEnv> Trainer<E> {
+    pub(crate) fn parts(&self) -> (&ActorCritic, &ModuleOptimizer, TrainerState, &E) {
+        let (h, c) = self.state.to_vecs();
+        let state = TrainerState {
+            updates: self.updates,
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            wall_s: self.wall_s,
+            rng: (
+                self.rng.get_seed(),
+                self.rng.get_stream(),
+                self.rng.get_word_pos().to_string(),
+            ),
+            h,
+            c,
+            keep: self.keep.clone(),
+            window: self
+                .window
+                .iter()
+                .map(|e| (e.episode_return, e.success, e.steps))
+                .collect(),
+        };
+        (&self.model, &self.optimizer, state, &self.envs)
+    }
+
+    pub(crate) fn restore_parts(
+        &mut self,
+        model: ActorCritic,
+        optimizer: ModuleOptimizer,
+        state: TrainerState,
+        word_pos: u128,
+    ) {
+        self.model = model;
+        self.optimizer = optimizer;
+        self.updates = state.updates;
+        self.env_steps = state.env_steps;
+        self.episodes = state.episodes;
+        self.wall_s = state.wall_s;
+        let (seed, stream, _) = state.rng;
+        self.rng = ChaCha8Rng::from_seed(seed);
+        self.rng.set_stream(stream);
+        self.rng.set_word_pos(word_pos);
+        let hidden = self.config.net.hidden;
+        self.state = PolicyState::from_vecs(&state.h, &state.c, hidden, &Device::flex());
+        self.keep = state.keep;
+        self.window = state
+            .window
+            .into_iter()
+            .map(|(episode_return, success, steps)| EpisodeStats {
+                episode_return,
+                success,
+                steps,
+            })
+            .collect();
+    }
+
+    pub(crate) fn envs_mut(&mut self) -> &mut E {
+        &mut self.envs
+    }
+
+    pub(crate) fn device(&self) -> &Device {
+        &self.device
+    }
+}

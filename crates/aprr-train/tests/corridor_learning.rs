@@ -1,0 +1,116 @@
+//! The learning test: on a tiny corridor the PPO policy's success rises from chance to > 90%
+//! within a fixed seeded budget; a run interrupted by a checkpoint and resumed gives the same
+//! result as an uninterrupted one.
+
+use aprr_policy::NetConfig;
+use aprr_train::{
+    CorridorEnvs, TrainConfig, Trainer, UpdateMetrics, load_train_checkpoint, save_train_checkpoint,
+};
+
+fn config() -> TrainConfig {
+    TrainConfig {
+        seed: 7,
+        num_envs: 8,
+        rollout_steps: 32,
+        total_env_steps: 8 * 32 * 150,
+        lr: 2e-3,
+        epochs: 4,
+        minibatches: 2,
+        entropy_coef: 0.01,
+        max_grad_norm: 0.5,
+        net: NetConfig {
+            image_height: 17,
+            image_width: 17,
+            conv_channels: [4, 8, 8],
+            image_features: 16,
+            pose_features: 8,
+            goal_embedding: 2,
+            action_embedding: 4,
+            hidden: 16,
+            ..NetConfig::default()
+        },
+        ..TrainConfig::default()
+    }
+}
+
+fn envs() -> CorridorEnvs {
+    CorridorEnvs::new(8, 5, 20)
+}
+
+fn run(trainer: &mut Trainer<CorridorEnvs>, updates: u64) -> Vec<UpdateMetrics> {
+    (0..updates).map(|_| trainer.update().unwrap()).collect()
+}
+
+#[test]
+fn success_rises_from_chance_to_over_90_percent() {
+    let mut t = Trainer::new(config(), envs()).unwrap();
+    let first = t.update().unwrap();
+    let mut last = first.clone();
+    while !t.finished() && last.success_rate <= 0.95 {
+        last = t.update().unwrap();
+    }
+    assert!(
+        first.success_rate < 0.3,
+        "chance is low: {}",
+        first.success_rate
+    );
+    assert!(
+        last.success_rate > 0.9,
+        "after {} updates success is {}",
+        last.update,
+        last.success_rate
+    );
+}
+
+#[test]
+fn resume_gives_the_same_run() {
+    let dir = std::env::temp_dir().join(format!("aprr_resume_{}", std::process::id()));
+    let mut a = Trainer::new(config(), envs()).unwrap();
+    let straight = run(&mut a, 4);
+
+    let mut b = Trainer::new(config(), envs()).unwrap();
+    let mut resumed = run(&mut b, 2);
+    save_train_checkpoint(&b, &dir).unwrap();
+    drop(b);
+    let mut c = Trainer::new(config(), envs()).unwrap();
+    load_train_checkpoint(&mut c, &dir).unwrap();
+    resumed.extend(run(&mut c, 2));
+
+    let strip = |m: &UpdateMetrics| {
+        let mut m = m.clone();
+        for t in [
+            &mut m.wall_s,
+            &mut m.steps_per_s,
+            &mut m.sim_s,
+            &mut m.perception_s,
+            &mut m.env_wall_s,
+            &mut m.inference_s,
+            &mut m.learning_s,
+        ] {
+            *t = 0.0;
+        }
+        m
+    };
+    let a: Vec<_> = straight.iter().map(strip).collect();
+    let b: Vec<_> = resumed.iter().map(strip).collect();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn resume_rejects_another_config_and_missing_checkpoints() {
+    let dir = std::env::temp_dir().join(format!("aprr_resume_bad_{}", std::process::id()));
+    let mut t = Trainer::new(config(), envs()).unwrap();
+    t.update().unwrap();
+    save_train_checkpoint(&t, &dir).unwrap();
+    let other = TrainConfig {
+        lr: 5e-4,
+        ..config()
+    };
+    let mut u = Trainer::new(other, envs()).unwrap();
+    let e = load_train_checkpoint(&mut u, &dir).unwrap_err().to_string();
+    assert!(e.contains("another config"), "{e}");
+    let e = load_train_checkpoint(&mut u, &dir.join("nope"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("trainer.json"), "{e}");
+}

@@ -46,6 +46,8 @@ pub enum AgentKind {
     Fbe,
     /// Rule*, the refined home-robot heuristic.
     Rule,
+    /// RL*, the end-to-end PPO policy (a trained checkpoint, in `aprr-policy`).
+    Rl,
 }
 
 impl AgentKind {
@@ -54,6 +56,7 @@ impl AgentKind {
         match self {
             AgentKind::Fbe => "fbe",
             AgentKind::Rule => "rule",
+            AgentKind::Rl => "rl",
         }
     }
 }
@@ -64,7 +67,10 @@ impl FromStr for AgentKind {
         match s {
             "fbe" => Ok(AgentKind::Fbe),
             "rule" => Ok(AgentKind::Rule),
-            _ => Err(format!("unknown agent `{s}`: expected `fbe` or `rule`")),
+            "rl" => Ok(AgentKind::Rl),
+            _ => Err(format!(
+                "unknown agent `{s}`: expected `fbe`, `rule` or `rl`"
+            )),
         }
     }
 }

@@ -25,6 +25,22 @@ enum What {
     Sim(SimArgs),
     /// Map update and planner times on recorded frames of val episodes (one core).
     Map(MapArgs),
+    /// End-to-end environment steps per second of PPO training.
+    Train(TrainArgs),
+}
+
+/// Arguments of `aprr bench train`.
+#[derive(Parser)]
+struct TrainArgs {
+    /// Training config (TOML); default: the defaults of `configs/rl_star.toml`.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Timed updates (after one warm-up update).
+    #[arg(long, default_value_t = 3)]
+    updates: usize,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `aprr bench map`.
@@ -100,6 +116,7 @@ pub fn run(a: Args) -> Result<()> {
     match a.what {
         What::Sim(s) => bench_sim(s),
         What::Map(m) => crate::bench_map::bench_map(m.episodes, m.steps, m.json, &m.config),
+        What::Train(t) => crate::bench_train::bench_train(&t.config, t.updates, t.json),
     }
 }
 

@@ -14,9 +14,12 @@ use std::path::PathBuf;
 /// Arguments of `aprr eval`.
 #[derive(Parser)]
 pub struct Args {
-    /// Agent: `fbe` or `rule`.
+    /// Agent: `fbe`, `rule` or `rl`.
     #[arg(long)]
     agent: String,
+    /// The RL agent's checkpoint (safetensors), for `--agent rl`.
+    #[arg(long, default_value = "models/rl_star.safetensors")]
+    checkpoint: PathBuf,
     /// Perception: `gt`, `sim-detector` or `onnx`.
     #[arg(long, default_value = "gt")]
     perception: String,
@@ -99,6 +102,7 @@ pub fn run(a: Args) -> Result<()> {
             Some(p) => RuleConfig::from_toml_file(p)?,
             None => RuleConfig::default(),
         },
+        checkpoint: a.checkpoint.clone(),
         perception: PerceptionConfig {
             mode,
             sim_detector: detector,

@@ -1,7 +1,8 @@
-//! `aprr`: the command line of the aprr system (episodes, render, bench).
+//! `aprr`: the command line of the aprr system (episodes, render, eval, train, bench).
 
 mod alloc_counter;
 mod bench_map;
+mod bench_train;
 mod cmd_bench;
 mod cmd_calibrate;
 mod cmd_episodes;
@@ -9,6 +10,7 @@ mod cmd_eval;
 mod cmd_render;
 mod cmd_render_map;
 mod cmd_table;
+mod cmd_train;
 mod png;
 mod scripted_walk;
 
@@ -42,6 +44,8 @@ enum Command {
     Bench(cmd_bench::Args),
     /// Recall and confidence curves of the simulated detector.
     CalibrateDetector(cmd_calibrate::Args),
+    /// Train a policy with PPO (RL*: configs/rl_star.toml).
+    Train(cmd_train::Args),
 }
 
 fn main() -> Result<()> {
@@ -54,5 +58,6 @@ fn main() -> Result<()> {
         Command::Table(a) => cmd_table::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
+        Command::Train(a) => cmd_train::run(a),
     }
 }

@@ -13,6 +13,7 @@ use crate::report::{Summary, markdown_table, summarize};
 use crate::run_episode::run_episode;
 use crate::viz::write_viz;
 use aprr_agent::{Agent, AgentKind, RuleAgent, RuleConfig};
+use aprr_policy::{ActionSelection, RlAgent};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -29,6 +30,8 @@ pub struct EvalConfig {
     pub agent: AgentKind,
     /// Rule* / FBE parameters (FBE uses `RuleConfig::fbe()` when this is the default).
     pub rule: RuleConfig,
+    /// The RL agent's checkpoint (for `AgentKind::Rl`; default `models/rl_star.safetensors`).
+    pub checkpoint: PathBuf,
     /// Perception.
     pub perception: PerceptionConfig,
     /// The simulator (its `episode.max_steps` is the step limit, 800 by default).
@@ -48,11 +51,17 @@ fn agent_name(kind: AgentKind) -> &'static str {
     match kind {
         AgentKind::Fbe => "FBE",
         AgentKind::Rule => "Rule*",
+        AgentKind::Rl => "RL*",
     }
 }
 
 fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     let rule = match config.agent {
+        AgentKind::Rl => {
+            let agent = RlAgent::from_checkpoint(&config.checkpoint, ActionSelection::Sample)
+                .map_err(|e| EvalError::Invalid(e.to_string()))?;
+            return Ok(Box::new(agent));
+        }
         AgentKind::Rule => config.rule.clone(),
         AgentKind::Fbe => RuleConfig {
             map: config.rule.map.clone(),

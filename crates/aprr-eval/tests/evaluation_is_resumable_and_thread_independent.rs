@@ -13,6 +13,7 @@ fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
     EvalConfig {
         agent: AgentKind::Rule,
         rule: RuleConfig::default(),
+        checkpoint: PathBuf::from("models/rl_star.safetensors"),
         perception: PerceptionConfig {
             mode,
             sim_detector: SimDetectorConfig::default(),

@@ -40,7 +40,7 @@ impl Default for NetConfig {
         Self {
             image_height: 40,
             image_width: 30,
-            conv_channels: [16, 32, 32],
+            conv_channels: [8, 16, 16],
             image_features: 128,
             map_size: 0,
             map_factor: 8,

@@ -140,6 +140,20 @@ impl Env {
         self.start(home, geometry, episode)
     }
 
+    /// Starts an episode whose home and geometry are at hand (from
+    /// [`crate::train_episode_prepared`]), skipping their lookup and computation.
+    pub fn reset_prepared(&mut self, prepared: crate::PreparedEpisode) -> SimResult<&Observation> {
+        let p = glam::Vec2::new(prepared.episode.start.x, prepared.episode.start.y);
+        if !prepared.geometry.field.distance_at(p).is_finite() {
+            return Err(crate::SimError::Episode {
+                episode: prepared.episode.id.0,
+                message: "no path from the start to any viewpoint".into(),
+            });
+        }
+        let episode = prepared.episode;
+        self.start(prepared.home, prepared.geometry, &episode)
+    }
+
     /// Starts `episode` in a given home (a hand-built one, say) instead of the library's. The start
     /// need not connect to a viewpoint: hand-built homes may pose unsolvable episodes on purpose.
     pub fn reset_in(&mut self, home: Arc<Home>, episode: &Episode) -> SimResult<&Observation> {

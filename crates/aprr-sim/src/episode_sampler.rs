@@ -62,6 +62,17 @@ pub fn sample_episode(
     config: &SimConfig,
     rng: &mut impl Rng,
 ) -> Option<Episode> {
+    sample_episode_with_geometry(home, id, config, rng).map(|(e, _)| e)
+}
+
+/// As [`sample_episode`], with the episode's geometry (which depends only on the home and the
+/// goal), so a reset need not compute it again.
+pub fn sample_episode_with_geometry(
+    home: &Home,
+    id: EpisodeId,
+    config: &SimConfig,
+    rng: &mut impl Rng,
+) -> Option<(Episode, EpisodeGeometry)> {
     let pairs = goal_pairs(home);
     let &(object, start_receptacle) = pairs.choose(rng)?;
     episode_for_pair(home, id, (object, start_receptacle), config, rng)
@@ -73,7 +84,7 @@ fn episode_for_pair(
     (object, start_receptacle): (ObjectCategory, ReceptacleCategory),
     config: &SimConfig,
     rng: &mut impl Rng,
-) -> Option<Episode> {
+) -> Option<(Episode, EpisodeGeometry)> {
     let others: Vec<_> = home
         .receptacle_categories()
         .into_iter()
@@ -87,13 +98,14 @@ fn episode_for_pair(
     };
     let geometry = EpisodeGeometry::new(home, &goal);
     let start = sample_start(home, &geometry, config.episode.min_start_geodesic_m, rng)?;
-    Some(Episode {
+    let episode = Episode {
         id,
         split: home.split,
         home: home.index,
         start,
         goal,
-    })
+    };
+    Some((episode, geometry))
 }
 
 /// The fixed val set: 400 episodes, home k getting 400/12 (the first 400 mod 12 homes one more),
@@ -143,7 +155,7 @@ fn home_episodes(
         let pair = pairs[tries % pairs.len()];
         tries += 1;
         let id = EpisodeId(first_id + out.len() as u32);
-        if let Some(e) = episode_for_pair(home, id, pair, config, &mut rng) {
+        if let Some((e, _)) = episode_for_pair(home, id, pair, config, &mut rng) {
             out.push(e);
         }
     }
@@ -153,13 +165,38 @@ fn home_episodes(
 /// Train episode `k` of the stream seeded by `seed`: a uniformly drawn training home and an
 /// episode in it. The same (seed, k) always gives the same episode.
 pub fn train_episode(library: &HomeLibrary, seed: u64, k: u64) -> SimResult<Episode> {
+    train_episode_prepared(library, seed, k).map(|p| p.episode)
+}
+
+/// A training episode with its home and geometry, ready for [`crate::Env::reset_prepared`].
+pub struct PreparedEpisode {
+    /// The episode.
+    pub episode: Episode,
+    /// Its home.
+    pub home: std::sync::Arc<Home>,
+    /// Its geometry (candidates, viewpoints, geodesic field).
+    pub geometry: EpisodeGeometry,
+}
+
+/// As [`train_episode`], keeping the home and the geometry the sampler computed.
+pub fn train_episode_prepared(
+    library: &HomeLibrary,
+    seed: u64,
+    k: u64,
+) -> SimResult<PreparedEpisode> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(k);
     for _ in 0..16 {
         let index = rng.random_range(0..homes_in_split(Split::Train));
         let home = library.get(Split::Train, index)?;
-        if let Some(e) = sample_episode(&home, EpisodeId(k as u32), library.config(), &mut rng) {
-            return Ok(e);
+        let sampled =
+            sample_episode_with_geometry(&home, EpisodeId(k as u32), library.config(), &mut rng);
+        if let Some((episode, geometry)) = sampled {
+            return Ok(PreparedEpisode {
+                episode,
+                home,
+                geometry,
+            });
         }
     }
     Err(SimError::Episode {

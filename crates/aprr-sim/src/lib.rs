@@ -44,7 +44,8 @@ pub use episode_file::{
     EPISODE_FORMAT, EPISODE_FORMAT_VERSION, load_episodes, parse_episodes, save_episodes,
 };
 pub use episode_sampler::{
-    VAL_EPISODES, goal_pairs, sample_episode, sample_start, train_episode, val_episodes,
+    PreparedEpisode, VAL_EPISODES, goal_pairs, sample_episode, sample_episode_with_geometry,
+    sample_start, train_episode, train_episode_prepared, val_episodes,
 };
 pub use error::{SimError, SimResult};
 pub use fast_marching::GeodesicField;

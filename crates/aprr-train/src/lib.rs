@@ -7,10 +7,13 @@ mod corridor;
 mod error;
 mod gae;
 mod grad_clip;
+mod learning_curve;
+mod objectnav_envs;
 mod ppo_loss;
 mod rollout;
 mod train_checkpoint;
 mod train_config;
+mod train_run;
 mod trainer;
 mod vec_env;
 
@@ -18,11 +21,14 @@ pub use corridor::CorridorEnvs;
 pub use error::{TrainError, TrainResult};
 pub use gae::compute_gae;
 pub use grad_clip::{clip_global_norm, global_norm};
+pub use learning_curve::write_learning_curve;
+pub use objectnav_envs::ObjectNavEnvs;
 pub use ppo_loss::{LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss};
 pub use rollout::{Rollout, explained_variance};
 pub use train_checkpoint::{
     TRAIN_CHECKPOINT_VERSION, load_train_checkpoint, save_train_checkpoint,
 };
 pub use train_config::{TaskConfig, TrainConfig};
+pub use train_run::{RunOptions, read_metrics, run_training};
 pub use trainer::{STATS_WINDOW, Trainer, TrainerState, UpdateMetrics};
 pub use vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};

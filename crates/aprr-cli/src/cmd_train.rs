@@ -1,0 +1,70 @@
+//! `aprr train`: PPO training of a policy (RL*: `configs/rl_star.toml`) on the train split, with
+//! a progress bar, checkpoints, `metrics.jsonl`, a learning curve and `--resume`.
+
+use anyhow::{Context, Result};
+use aprr_train::{ObjectNavEnvs, RunOptions, TrainConfig, run_training};
+use clap::Parser;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Arguments of `aprr train`.
+#[derive(Parser)]
+pub struct Args {
+    /// Training config (TOML).
+    #[arg(long, default_value = "configs/rl_star.toml")]
+    config: PathBuf,
+    /// Run directory (config.toml, metrics.jsonl, learning_curve.svg, checkpoint/,
+    /// model.safetensors).
+    #[arg(long)]
+    out: PathBuf,
+    /// Continue the run in --out from its last checkpoint, as if it had not stopped.
+    #[arg(long)]
+    resume: bool,
+    /// Budget in environment steps (overrides the config's total_env_steps).
+    #[arg(long)]
+    total_env_steps: Option<u64>,
+    /// Worker threads (environments and tensor kernels).
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let mut config = TrainConfig::from_toml_file(&a.config)?;
+    if let Some(n) = a.total_env_steps {
+        config.total_env_steps = n;
+    }
+    anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build_global()
+        .context("could not start the worker threads")?;
+    let envs = ObjectNavEnvs::new(
+        config.num_envs,
+        config.task.clone(),
+        &config.net,
+        config.seed,
+    )?;
+    let name = a
+        .out
+        .file_name()
+        .map_or("run".to_string(), |n| n.to_string_lossy().into_owned());
+    let options = RunOptions {
+        out: a.out.clone(),
+        resume: a.resume,
+        progress: std::io::stderr().is_terminal(),
+        name,
+    };
+    let history = run_training(config, envs, &options)?;
+    if let Some(m) = history.last() {
+        println!(
+            "{} updates, {} env steps in {:.0} s: success {:.3}, return {:.2} (last 100 episodes); wrote {}/model.safetensors",
+            m.update,
+            m.env_steps,
+            m.wall_s,
+            m.success_rate,
+            m.mean_return,
+            a.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,335 @@
+//! N ObjectNav environments on the `train` split, stepped in parallel (rayon), each with its own
+//! perception (and semantic map when the network reads one), with auto-reset and habitat's
+//! nav-to-object reward: `slack + w * (decrease of the geodesic distance to the nearest
+//! viewpoint) + success_reward` on a successful STOP. Ground truth reaches only the reward and
+//! the `gt` detector.
+
+use crate::error::{TrainError, TrainResult};
+use crate::train_config::TaskConfig;
+use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
+use aprr_agent::Percept;
+use aprr_map::{MapConfig, SemanticMap};
+use aprr_perception::{
+    Detections, Detector, DetectorInput, GtDetector, PerceptionMode, SimDetector,
+    SimDetectorConfig, Vocabulary,
+};
+use aprr_policy::{NetConfig, ObsBatch, encode};
+use aprr_sim::{
+    EndReason, Env, Episode, HomeLibrary, SimConfig, train_episode, train_episode_prepared,
+};
+use aprr_types::Action;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The seed of an episode's perception stream (a function of the episode alone).
+fn perception_seed(episode: &Episode) -> u64 {
+    0x7ea1_0000_0000_0000 ^ episode.id.0 as u64
+}
+
+struct Slot {
+    env: Env,
+    detector: Box<dyn Detector>,
+    map: Option<SemanticMap>,
+    vocabulary: Vocabulary,
+    detections: Detections,
+    prev_action: Option<Action>,
+    episode: u64,
+    actions: Vec<Action>,
+    distance: f32,
+    episode_return: f32,
+    sim_s: f64,
+    perception_s: f64,
+}
+
+/// The training environments.
+pub struct ObjectNavEnvs {
+    library: Arc<HomeLibrary>,
+    task: TaskConfig,
+    seed: u64,
+    next_episode: u64,
+    slots: Vec<Slot>,
+}
+
+impl ObjectNavEnvs {
+    /// `n` environments on the train episode stream of `seed`, with the network's map branch
+    /// deciding whether each keeps a semantic map.
+    pub fn new(n: usize, task: TaskConfig, net: &NetConfig, seed: u64) -> TrainResult<Self> {
+        let mut sim = SimConfig::default();
+        sim.episode.max_steps = task.max_steps;
+        let library = Arc::new(HomeLibrary::new(sim));
+        let mode: PerceptionMode = task.perception.parse()?;
+        let episodes: Vec<Episode> = (0..n as u64)
+            .map(|k| train_episode(&library, seed, k))
+            .collect::<Result<_, _>>()?;
+        let mut slots = Vec::with_capacity(n);
+        for episode in &episodes {
+            let detector: Box<dyn Detector> = match mode {
+                PerceptionMode::Gt => Box::new(GtDetector::new()),
+                PerceptionMode::SimDetector => {
+                    Box::new(SimDetector::new(SimDetectorConfig::default(), 0)?)
+                }
+                PerceptionMode::Onnx => {
+                    return Err(TrainError::Config {
+                        field: "task.perception".into(),
+                        message: "training with the onnx detector is not supported: use gt or sim-detector".into(),
+                    });
+                }
+            };
+            let map = if net.map_size > 0 {
+                Some(SemanticMap::new(MapConfig::default())?)
+            } else {
+                None
+            };
+            slots.push(Slot {
+                env: Env::new(library.clone()),
+                detector,
+                map,
+                vocabulary: Vocabulary::for_goal(episode.goal),
+                detections: Detections::default(),
+                prev_action: None,
+                episode: episode.id.0 as u64,
+                actions: Vec::new(),
+                distance: 0.0,
+                episode_return: 0.0,
+                sim_s: 0.0,
+                perception_s: 0.0,
+            });
+        }
+        slots
+            .par_iter_mut()
+            .try_for_each(|s| s.start(&library, seed, s.episode))?;
+        Ok(Self {
+            library,
+            task,
+            seed,
+            next_episode: n as u64,
+            slots,
+        })
+    }
+
+    fn take_episode(&mut self) -> u64 {
+        let k = self.next_episode;
+        self.next_episode += 1;
+        k
+    }
+}
+
+impl Slot {
+    /// Resets to train episode `k` and perceives its first observation.
+    fn start(&mut self, library: &HomeLibrary, seed: u64, k: u64) -> TrainResult<()> {
+        let t = Instant::now();
+        let prepared = train_episode_prepared(library, seed, k)?;
+        let episode = prepared.episode;
+        self.env.reset_prepared(prepared)?;
+        self.sim_s += t.elapsed().as_secs_f64();
+        self.episode = k;
+        self.actions.clear();
+        self.prev_action = None;
+        self.episode_return = 0.0;
+        self.vocabulary = Vocabulary::for_goal(episode.goal);
+        self.detector.reset(perception_seed(&episode));
+        if let Some(m) = &mut self.map {
+            m.reset();
+        }
+        self.distance = self
+            .env
+            .privileged()
+            .map_or(0.0, |p| p.geodesic_to_viewpoint);
+        self.perceive()
+    }
+
+    /// Runs the detector (and the map) on the current observation.
+    fn perceive(&mut self) -> TrainResult<()> {
+        let t = Instant::now();
+        let obs = self.env.observation().expect("a running episode");
+        let input = DetectorInput {
+            rgb: &obs.rgb,
+            depth: &obs.depth,
+            truth: self.env.ground_truth(),
+        };
+        self.detector
+            .detect(&input, &self.vocabulary, &mut self.detections)?;
+        if let Some(m) = &mut self.map {
+            m.update(obs, &self.detections, &self.vocabulary, self.prev_action)?;
+        }
+        self.perception_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// One action: the reward, and whether the episode ended (then with its statistics).
+    fn act(&mut self, action: Action, task: &TaskConfig) -> TrainResult<StepInfo> {
+        let t = Instant::now();
+        let r = self.env.step(action)?;
+        let p = r.privileged;
+        let done = r.done;
+        self.sim_s += t.elapsed().as_secs_f64();
+        self.actions.push(action);
+        self.prev_action = Some(action);
+        let success = p.end == Some(EndReason::Stop) && p.success_if_stopped;
+        let mut reward =
+            task.slack_reward + task.distance_weight * (self.distance - p.geodesic_to_viewpoint);
+        if success {
+            reward += task.success_reward;
+        }
+        self.distance = p.geodesic_to_viewpoint;
+        self.episode_return += reward;
+        if !done {
+            self.perceive()?;
+        }
+        Ok(StepInfo {
+            reward,
+            done,
+            episode: done.then_some(EpisodeStats {
+                episode_return: self.episode_return,
+                success,
+                steps: p.steps,
+            }),
+        })
+    }
+
+    /// Replays `actions` from the start of episode `k` (resuming a run).
+    fn replay(
+        &mut self,
+        library: &HomeLibrary,
+        seed: u64,
+        k: u64,
+        actions: &[Action],
+        task: &TaskConfig,
+    ) -> TrainResult<()> {
+        self.start(library, seed, k)?;
+        for &a in actions {
+            if self.act(a, task)?.done {
+                return Err(TrainError::Config {
+                    field: "objectnav snapshot".into(),
+                    message: format!(
+                        "episode {k} ended while replaying {} actions",
+                        actions.len()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl VecEnv for ObjectNavEnvs {
+    fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+
+    fn observe(&mut self, config: &NetConfig, obs: &mut ObsBatch) -> TrainResult<()> {
+        let slots = obs.slots_mut(config);
+        self.slots.par_iter_mut().zip(slots).for_each(|(s, slot)| {
+            let t = Instant::now();
+            let observation = s.env.observation().expect("a running episode");
+            let percept = Percept {
+                observation,
+                detections: &s.detections,
+            };
+            encode(
+                config,
+                &percept,
+                &s.vocabulary,
+                s.prev_action,
+                s.map.as_ref(),
+                slot,
+            );
+            s.perception_s += t.elapsed().as_secs_f64();
+        });
+        Ok(())
+    }
+
+    fn step(&mut self, actions: &[Action], out: &mut [StepInfo]) -> TrainResult<()> {
+        let task = self.task.clone();
+        let infos: Vec<TrainResult<StepInfo>> = self
+            .slots
+            .par_iter_mut()
+            .zip(actions)
+            .map(|(s, &a)| s.act(a, &task))
+            .collect();
+        let mut restarts = Vec::new();
+        for (i, (info, o)) in infos.into_iter().zip(out.iter_mut()).enumerate() {
+            *o = info?;
+            if o.done {
+                restarts.push((i, self.take_episode()));
+            }
+        }
+        let (library, seed) = (self.library.clone(), self.seed);
+        let mut starting: Vec<(&mut Slot, u64)> = Vec::with_capacity(restarts.len());
+        let mut it = restarts.iter().peekable();
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            if let Some(&&(j, k)) = it.peek()
+                && j == i
+            {
+                starting.push((s, k));
+                it.next();
+            }
+        }
+        starting
+            .into_par_iter()
+            .try_for_each(|(s, k)| s.start(&library, seed, k))
+    }
+
+    fn snapshot(&self) -> serde_json::Value {
+        let envs: Vec<serde_json::Value> = self
+            .slots
+            .iter()
+            .map(|s| {
+                serde_json::json!({
+                    "episode": s.episode,
+                    "return": s.episode_return,
+                    "actions": s.actions.iter().map(|a| a.index()).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        serde_json::json!({ "next_episode": self.next_episode, "envs": envs })
+    }
+
+    fn restore(&mut self, snapshot: &serde_json::Value) -> TrainResult<()> {
+        let bad = |m: String| TrainError::Config {
+            field: "objectnav snapshot".into(),
+            message: m,
+        };
+        let next = snapshot["next_episode"]
+            .as_u64()
+            .ok_or_else(|| bad("next_episode missing".into()))?;
+        let envs = snapshot["envs"]
+            .as_array()
+            .filter(|a| a.len() == self.slots.len())
+            .ok_or_else(|| bad(format!("expected {} environments", self.slots.len())))?;
+        let mut plans = Vec::new();
+        for e in envs {
+            let k = e["episode"]
+                .as_u64()
+                .ok_or_else(|| bad("episode missing".into()))?;
+            let ret = e["return"].as_f64().unwrap_or(0.0) as f32;
+            let actions: Vec<Action> = e["actions"]
+                .as_array()
+                .ok_or_else(|| bad("actions missing".into()))?
+                .iter()
+                .map(|a| a.as_u64().and_then(|i| Action::from_index(i as usize)))
+                .collect::<Option<_>>()
+                .ok_or_else(|| bad("bad action index".into()))?;
+            plans.push((k, ret, actions));
+        }
+        let (library, seed, task) = (self.library.clone(), self.seed, self.task.clone());
+        self.slots
+            .par_iter_mut()
+            .zip(plans)
+            .try_for_each(|(s, (k, ret, actions))| {
+                s.replay(&library, seed, k, &actions, &task)?;
+                s.episode_return = ret;
+                Ok::<(), TrainError>(())
+            })?;
+        self.next_episode = next;
+        Ok(())
+    }
+
+    fn timings(&self) -> EnvTimings {
+        EnvTimings {
+            sim_s: self.slots.iter().map(|s| s.sim_s).sum(),
+            perception_s: self.slots.iter().map(|s| s.perception_s).sum(),
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! A training run in a directory: `config.toml`, `metrics.jsonl` (one line per update),
+//! `learning_curve.svg`, `checkpoint/` (every `checkpoint_every` updates and at the end) and
+//! `model.safetensors` (the latest network, for `aprr eval --agent rl --checkpoint`). With
+//! `resume`, the run continues from `checkpoint/` exactly as if it had not stopped.
+
+use crate::error::{TrainError, TrainResult, io_error};
+use crate::learning_curve::write_learning_curve;
+use crate::train_checkpoint::{load_train_checkpoint, save_train_checkpoint};
+use crate::train_config::TrainConfig;
+use crate::trainer::{Trainer, UpdateMetrics};
+use crate::vec_env::VecEnv;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Where and how to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The run's directory.
+    pub out: PathBuf,
+    /// Continue from `out/checkpoint` instead of starting afresh.
+    pub resume: bool,
+    /// Show a progress bar (on a terminal).
+    pub progress: bool,
+    /// Name shown on the learning curve.
+    pub name: String,
+}
+
+/// Runs `config` on `envs` to its step budget. Returns every update's metrics (of this and
+/// earlier sessions of the run).
+pub fn run_training<E: VecEnv>(
+    config: TrainConfig,
+    envs: E,
+    options: &RunOptions,
+) -> TrainResult<Vec<UpdateMetrics>> {
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let mut trainer = Trainer::new(config.clone(), envs)?;
+    let metrics_path = out.join("metrics.jsonl");
+    let mut history = Vec::new();
+    if options.resume {
+        load_train_checkpoint(&mut trainer, &out.join("checkpoint"))?;
+        history = read_metrics(&metrics_path, trainer.updates())?;
+    } else if out.join("checkpoint").exists() {
+        return Err(TrainError::Config {
+            field: out.display().to_string(),
+            message: "holds a run already: pass --resume to continue it or choose another --out"
+                .into(),
+        });
+    }
+    let text = toml::to_string(&config).map_err(|e| TrainError::Config {
+        field: "config".into(),
+        message: e.to_string(),
+    })?;
+    let config_path = out.join("config.toml");
+    std::fs::write(&config_path, text).map_err(io_error(&config_path))?;
+    write_metrics(&metrics_path, &history)?;
+    let bar = progress_bar(options, &config, trainer.env_steps());
+    while !trainer.finished() {
+        let m = trainer.update()?;
+        append_metric(&metrics_path, &m)?;
+        bar.set_position(m.env_steps.min(config.total_env_steps));
+        bar.set_message(format!(
+            "success {:.2}, return {:.2}, {:.0} steps/s",
+            m.success_rate, m.mean_return, m.steps_per_s
+        ));
+        history.push(m);
+        if trainer.updates() % config.checkpoint_every == 0 || trainer.finished() {
+            checkpoint(&trainer, out, &options.name, &history)?;
+        }
+    }
+    bar.finish_and_clear();
+    Ok(history)
+}
+
+fn checkpoint<E: VecEnv>(
+    trainer: &Trainer<E>,
+    out: &Path,
+    name: &str,
+    history: &[UpdateMetrics],
+) -> TrainResult<()> {
+    let dir = out.join("checkpoint");
+    save_train_checkpoint(trainer, &dir)?;
+    let model = out.join("model.safetensors");
+    std::fs::copy(dir.join("model.safetensors"), &model).map_err(io_error(&model))?;
+    write_learning_curve(&out.join("learning_curve.svg"), name, history)
+}
+
+fn progress_bar(options: &RunOptions, config: &TrainConfig, done: u64) -> ProgressBar {
+    let bar = if options.progress {
+        ProgressBar::new(config.total_env_steps)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "[{bar:40}] {pos}/{len} env steps, {elapsed} elapsed, ETA {eta} | {msg}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_position(done);
+    bar
+}
+
+/// The metrics of updates `1..=updates` from `path` (a resumed run drops lines written after its
+/// checkpoint).
+pub fn read_metrics(path: &Path, updates: u64) -> TrainResult<Vec<UpdateMetrics>> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(io_error(path)(e)),
+    };
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let Ok(m) = serde_json::from_str::<UpdateMetrics>(line) else {
+            if i + 1 == text.lines().count() {
+                break; // a line cut off by an interruption
+            }
+            return Err(TrainError::Io {
+                path: path.display().to_string(),
+                message: format!("line {} is not a metrics record", i + 1),
+            });
+        };
+        if m.update <= updates {
+            out.push(m);
+        }
+    }
+    Ok(out)
+}
+
+fn write_metrics(path: &Path, metrics: &[UpdateMetrics]) -> TrainResult<()> {
+    let mut text = String::new();
+    for m in metrics {
+        text.push_str(&serde_json::to_string(m).expect("serialisable"));
+        text.push('\n');
+    }
+    std::fs::write(path, text).map_err(io_error(path))
+}
+
+fn append_metric(path: &Path, m: &UpdateMetrics) -> TrainResult<()> {
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(io_error(path))?;
+    writeln!(f, "{}", serde_json::to_string(m).expect("serialisable")).map_err(io_error(path))
+}

@@ -1,0 +1,33 @@
+//! `configs/rl_star.toml` states the defaults (SPEC section 7), and bad configs are clear errors.
+
+use aprr_train::TrainConfig;
+use std::path::Path;
+
+#[test]
+fn the_shipped_config_equals_the_defaults() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/rl_star.toml");
+    assert_eq!(
+        TrainConfig::from_toml_file(&path).unwrap(),
+        TrainConfig::default()
+    );
+}
+
+#[test]
+fn bad_configs_name_the_field() {
+    let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        ("minibatches = 3\n", "minibatches"),
+        ("[net]\nhidden = 0\n", "net.hidden"),
+        ("[task]\nperception = \"magic\"\n", "task.perception"),
+        ("learning_rate = 1.0\n", "unknown field"),
+        ("gamma = 1.5\n", "gamma"),
+    ];
+    for (i, (text, expected)) in cases.iter().enumerate() {
+        let p = dir.join(format!("c{i}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let e = TrainConfig::from_toml_file(&p).unwrap_err().to_string();
+        assert!(e.contains(expected), "{text}: {e}");
+        assert!(e.contains(&p.display().to_string()), "{e}");
+    }
+}

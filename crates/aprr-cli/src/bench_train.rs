@@ -29,12 +29,7 @@ pub fn bench_train(config: &Option<PathBuf>, updates: usize, json: bool) -> Resu
         Some(p) => TrainConfig::from_toml_file(p)?,
         None => TrainConfig::default(),
     };
-    let envs = ObjectNavEnvs::new(
-        config.num_envs,
-        config.task.clone(),
-        &config.net,
-        config.seed,
-    )?;
+    let envs = ObjectNavEnvs::new(&config)?;
     let mut trainer = Trainer::new(config.clone(), envs)?;
     trainer.update()?;
     let ms: Vec<UpdateMetrics> = (0..updates)

@@ -38,12 +38,7 @@ pub fn run(a: Args) -> Result<()> {
         .num_threads(a.threads)
         .build_global()
         .context("could not start the worker threads")?;
-    let envs = ObjectNavEnvs::new(
-        config.num_envs,
-        config.task.clone(),
-        &config.net,
-        config.seed,
-    )?;
+    let envs = ObjectNavEnvs::new(&config)?;
     let name = a
         .out
         .file_name()

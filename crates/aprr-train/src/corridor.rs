@@ -133,4 +133,16 @@ impl VecEnv for CorridorEnvs {
     fn timings(&self) -> EnvTimings {
         EnvTimings::default()
     }
+
+    /// The expert walks to the end and stops.
+    fn expert_actions(&self, out: &mut [Action]) -> bool {
+        for (a, &p) in out.iter_mut().zip(&self.pos) {
+            *a = if p + 1 == self.length {
+                Action::Stop
+            } else {
+                Action::MoveForward
+            };
+        }
+        true
+    }
 }

@@ -5,9 +5,9 @@
 //! the `gt` detector.
 
 use crate::error::{TrainError, TrainResult};
-use crate::train_config::TaskConfig;
+use crate::train_config::{TaskConfig, TrainConfig};
 use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
-use aprr_agent::Percept;
+use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::{MapConfig, SemanticMap};
 use aprr_perception::{
     Detections, Detector, DetectorInput, GtDetector, PerceptionMode, SimDetector,
@@ -40,6 +40,9 @@ struct Slot {
     episode_return: f32,
     sim_s: f64,
     perception_s: f64,
+    /// Rule*, run on the same percepts, when behaviour cloning needs an expert.
+    expert: Option<RuleAgent>,
+    expert_action: Action,
 }
 
 /// The training environments.
@@ -52,9 +55,17 @@ pub struct ObjectNavEnvs {
 }
 
 impl ObjectNavEnvs {
-    /// `n` environments on the train episode stream of `seed`, with the network's map branch
-    /// deciding whether each keeps a semantic map.
-    pub fn new(n: usize, task: TaskConfig, net: &NetConfig, seed: u64) -> TrainResult<Self> {
+    /// `config.num_envs` environments on the train episode stream of `config.seed`, with the
+    /// network's map branch deciding whether each keeps a semantic map; with behaviour cloning
+    /// (`bc_env_steps > 0`) each also runs Rule* on its percepts, as the expert.
+    pub fn new(config: &TrainConfig) -> TrainResult<Self> {
+        let (n, task, net, seed) = (
+            config.num_envs,
+            config.task.clone(),
+            &config.net,
+            config.seed,
+        );
+        let with_expert = config.bc_env_steps > 0;
         let mut sim = SimConfig::default();
         sim.episode.max_steps = task.max_steps;
         let library = Arc::new(HomeLibrary::new(sim));
@@ -94,6 +105,12 @@ impl ObjectNavEnvs {
                 episode_return: 0.0,
                 sim_s: 0.0,
                 perception_s: 0.0,
+                expert: if with_expert {
+                    Some(RuleAgent::new(RuleConfig::default())?)
+                } else {
+                    None
+                },
+                expert_action: Action::Stop,
             });
         }
         slots
@@ -132,6 +149,9 @@ impl Slot {
         if let Some(m) = &mut self.map {
             m.reset();
         }
+        if let Some(e) = &mut self.expert {
+            e.reset(episode.goal);
+        }
         self.distance = self
             .env
             .privileged()
@@ -152,6 +172,12 @@ impl Slot {
             .detect(&input, &self.vocabulary, &mut self.detections)?;
         if let Some(m) = &mut self.map {
             m.update(obs, &self.detections, &self.vocabulary, self.prev_action)?;
+        }
+        if let Some(e) = &mut self.expert {
+            self.expert_action = e.act(&Percept {
+                observation: obs,
+                detections: &self.detections,
+            });
         }
         self.perception_s += t.elapsed().as_secs_f64();
         Ok(())
@@ -324,6 +350,22 @@ impl VecEnv for ObjectNavEnvs {
             })?;
         self.next_episode = next;
         Ok(())
+    }
+
+    fn expert_actions(&self, out: &mut [Action]) -> bool {
+        if self.slots.iter().any(|s| s.expert.is_none()) {
+            return false;
+        }
+        for (a, s) in out.iter_mut().zip(&self.slots) {
+            *a = s.expert_action;
+        }
+        true
+    }
+
+    fn release_expert(&mut self) {
+        for s in &mut self.slots {
+            s.expert = None;
+        }
     }
 
     fn timings(&self) -> EnvTimings {

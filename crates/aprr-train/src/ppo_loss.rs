@@ -92,6 +92,22 @@ pub fn ppo_loss(
     }
 }
 
+/// The behaviour-cloning loss of new `logits [b, 4]`: cross-entropy to the expert's `actions`.
+/// Returns (loss, its value, accuracy of the most probable action). The critic is left out: its
+/// large early value errors would dominate the global gradient norm and drown the imitation
+/// signal (it learns from scratch once PPO starts).
+pub fn bc_loss(logits: Tensor<2>, actions: &[i64]) -> (Tensor<1>, f32, f32) {
+    let device = logits.device();
+    let b = actions.len();
+    let logp_all = log_softmax(logits, 1);
+    let a = int_tensor(actions, [b, 1], &device);
+    let ce = logp_all.clone().gather(1, a.clone()).mean().neg();
+    let best = logp_all.detach().argmax(1);
+    let accuracy = best.equal(a).float().mean();
+    let value = scalar(ce.clone());
+    (ce, value, scalar(accuracy))
+}
+
 /// Normalises advantages to zero mean and unit standard deviation (CleanRL's `norm_adv`).
 pub fn normalize_advantages(adv: &mut [f32]) {
     let n = adv.len() as f32;
@@ -169,6 +185,20 @@ mod tests {
         let total = loss.total.into_scalar::<f32>();
         let expected = loss.policy - 0.01 * 4f32.ln() + 0.5 * 0.81;
         assert!((total - expected).abs() < 1e-5);
+    }
+
+    #[test]
+    fn behaviour_cloning_loss_by_hand() {
+        // Uniform logits: cross-entropy ln 4 whatever the actions.
+        let device = Device::flex();
+        let (_, ce, _) = bc_loss(Tensor::<2>::zeros([2, 4], &device), &[0, 2]);
+        assert!((ce - 4f32.ln()).abs() < 1e-5);
+        // Confident logits on the right actions: accuracy 1, cross-entropy near 0.
+        let logits = float_tensor(&[9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.0, 0.0], [2, 4], &device);
+        let (_, ce, acc) = bc_loss(logits.clone(), &[0, 2]);
+        assert!(ce < 1e-3 && acc == 1.0, "{ce} {acc}");
+        let (_, _, acc) = bc_loss(logits, &[0, 1]);
+        assert_eq!(acc, 0.5);
     }
 
     #[test]

@@ -45,6 +45,10 @@ pub struct TrainConfig {
     pub normalize_advantages: bool,
     /// Write a checkpoint every this many updates.
     pub checkpoint_every: u64,
+    /// Behaviour cloning from Rule* before PPO (ours, not the paper's RL*): environment steps
+    /// driven by the expert whose actions the policy learns by cross-entropy (and its critic the
+    /// returns); 0 trains with PPO from scratch.
+    pub bc_env_steps: u64,
     /// The network.
     pub net: NetConfig,
     /// The task.
@@ -99,6 +103,7 @@ impl Default for TrainConfig {
             clip_value_loss: true,
             normalize_advantages: true,
             checkpoint_every: 10,
+            bc_env_steps: 0,
             net: NetConfig::default(),
             task: TaskConfig::default(),
         }

@@ -6,7 +6,7 @@
 use crate::error::TrainResult;
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
-use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss};
+use crate::ppo_loss::{LossCoefficients, LossTargets, bc_loss, normalize_advantages, ppo_loss};
 use crate::rollout::{Rollout, explained_variance, gather};
 use crate::train_config::TrainConfig;
 use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
@@ -30,6 +30,13 @@ pub const STATS_WINDOW: usize = 100;
 pub struct UpdateMetrics {
     /// Updates done, this one included.
     pub update: u64,
+    /// `bc` (behaviour cloning from the expert) or `ppo`.
+    pub phase: String,
+    /// Behaviour cloning: cross-entropy to the expert's actions (0 in PPO).
+    pub bc_loss: f32,
+    /// Behaviour cloning: fraction of steps where the policy's most probable action is the
+    /// expert's (0 in PPO).
+    pub bc_accuracy: f32,
     /// Environment steps so far.
     pub env_steps: u64,
     /// Wall time of the run so far (s), across resumes.
@@ -176,10 +183,18 @@ impl<E: VecEnv> Trainer<E> {
     pub fn update(&mut self) -> TrainResult<UpdateMetrics> {
         let t0 = Instant::now();
         let env_before = self.envs.timings();
-        let (inference_s, env_wall_s) = self.collect_rollout()?;
+        let bc = self.in_bc_phase();
+        if !bc {
+            self.envs.release_expert();
+        }
+        let (inference_s, env_wall_s) = self.collect_rollout(bc)?;
         let t_learn = Instant::now();
         let (advantages, returns) = self.advantages()?;
-        let losses = self.ppo_epochs(&advantages, &returns);
+        let losses = if bc {
+            self.bc_epochs()
+        } else {
+            self.ppo_epochs(&advantages, &returns)
+        };
         let learning_s = t_learn.elapsed().as_secs_f64();
         self.updates += 1;
         self.env_steps += self.config.batch_steps();
@@ -189,6 +204,9 @@ impl<E: VecEnv> Trainer<E> {
         let w = self.window.len().max(1) as f32;
         Ok(UpdateMetrics {
             update: self.updates,
+            phase: if bc { "bc" } else { "ppo" }.into(),
+            bc_loss: if bc { losses[0] } else { 0.0 },
+            bc_accuracy: if bc { losses[4] } else { 0.0 },
             env_steps: self.env_steps,
             wall_s: self.wall_s,
             steps_per_s: self.config.batch_steps() as f64 / elapsed,
@@ -211,9 +229,15 @@ impl<E: VecEnv> Trainer<E> {
         })
     }
 
+    /// Whether this update clones the expert (the first `bc_env_steps`).
+    fn in_bc_phase(&self) -> bool {
+        self.env_steps < self.config.bc_env_steps
+    }
+
     /// Steps the environments `rollout_steps` times with actions sampled from the current
-    /// policy, storing everything PPO needs. Returns (inference, environment) wall seconds.
-    fn collect_rollout(&mut self) -> TrainResult<(f64, f64)> {
+    /// policy (the expert's with `bc`), storing everything PPO needs. Returns (inference,
+    /// environment) wall seconds.
+    fn collect_rollout(&mut self, bc: bool) -> TrainResult<(f64, f64)> {
         let (t, n) = (self.config.rollout_steps, self.envs.num_envs());
         let policy = Policy::new(&self.model, self.config.net.clone());
         let (h0, c0) = self.state.to_vecs();
@@ -229,9 +253,17 @@ impl<E: VecEnv> Trainer<E> {
             inference_s += t_inf.elapsed().as_secs_f64();
             self.rollout.obs.extend(&self.obs);
             self.rollout.keep.extend_from_slice(&self.keep);
+            if bc && !self.envs.expert_actions(&mut actions) {
+                return Err(crate::TrainError::Config {
+                    field: "bc_env_steps".into(),
+                    message: "behaviour cloning needs environments with an expert".into(),
+                });
+            }
             for (i, a) in actions.iter_mut().enumerate() {
                 let p: [f32; 4] = out.probs[4 * i..4 * i + 4].try_into().expect("4 actions");
-                *a = choose(&p, ActionSelection::Sample, &mut self.rng);
+                if !bc {
+                    *a = choose(&p, ActionSelection::Sample, &mut self.rng);
+                }
                 self.rollout.actions.push(a.index() as i64);
                 self.rollout.logp.push(p[a.index()].max(1e-12).ln());
             }
@@ -303,16 +335,35 @@ impl<E: VecEnv> Trainer<E> {
         sums.map(|s| s / count)
     }
 
-    /// One gradient step on the sequences of `envs`.
-    fn minibatch(
-        &mut self,
-        envs: &[usize],
-        advantages: &[f32],
-        returns: &[f32],
-        coefficients: &LossCoefficients,
-    ) -> [f32; 6] {
-        let net = self.config.net.clone();
-        let (obs, index) = self.rollout.subset(&net, envs);
+    /// Behaviour-cloning passes, with PPO's epochs and minibatches. Returns the means of
+    /// [cross-entropy, 0, 0, 0, accuracy, grad norm].
+    fn bc_epochs(&mut self) -> [f32; 6] {
+        let n = self.rollout.envs;
+        let per = n / self.config.minibatches;
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut sums = [0.0f32; 6];
+        let mut count = 0.0f32;
+        for _ in 0..self.config.epochs {
+            order.shuffle(&mut self.rng);
+            for envs in order.clone().chunks(per) {
+                let (out, index) = self.forward_sequences(envs);
+                let actions = gather(&self.rollout.actions, &index);
+                let (total, ce, acc) = bc_loss(out.logits, &actions);
+                let norm = self.gradient_step(total);
+                for (s, x) in sums.iter_mut().zip([ce, 0.0, 0.0, 0.0, acc, norm]) {
+                    *s += x;
+                }
+                count += 1.0;
+            }
+        }
+        sums.map(|s| s / count)
+    }
+
+    /// The network re-run over the whole rollout of `envs` from the rollout's initial state.
+    /// Returns the outputs and the rollout indices they correspond to (time-major over `envs`).
+    fn forward_sequences(&self, envs: &[usize]) -> (aprr_policy::ActorCriticOutput, Vec<usize>) {
+        let net = &self.config.net;
+        let (obs, index) = self.rollout.subset(net, envs);
         let rows = |v: &[f32]| -> Vec<f32> {
             envs.iter()
                 .flat_map(|&e| v[e * net.hidden..(e + 1) * net.hidden].iter().copied())
@@ -326,7 +377,29 @@ impl<E: VecEnv> Trainer<E> {
         let keep = gather(&self.rollout.keep, &index);
         let out = self
             .model
-            .sequence(&net, &obs, state, &keep, self.rollout.steps, &self.device);
+            .sequence(net, &obs, state, &keep, self.rollout.steps, &self.device);
+        (out, index)
+    }
+
+    /// Back-propagates `loss`, clips the global norm, takes an Adam step. Returns the norm.
+    fn gradient_step(&mut self, loss: Tensor<1>) -> f32 {
+        let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        let norm = clip_global_norm(&self.model, &mut grads, self.config.max_grad_norm);
+        self.model = self
+            .optimizer
+            .step(self.config.lr, self.model.clone(), grads);
+        norm
+    }
+
+    /// One gradient step on the sequences of `envs`.
+    fn minibatch(
+        &mut self,
+        envs: &[usize],
+        advantages: &[f32],
+        returns: &[f32],
+        coefficients: &LossCoefficients,
+    ) -> [f32; 6] {
+        let (out, index) = self.forward_sequences(envs);
         let mut adv = gather(advantages, &index);
         if self.config.normalize_advantages {
             normalize_advantages(&mut adv);
@@ -347,11 +420,7 @@ impl<E: VecEnv> Trainer<E> {
             returns: &returns,
         };
         let loss = ppo_loss(out.logits, out.values, &targets, coefficients);
-        let mut grads = GradientsParams::from_grads(loss.total.backward(), &self.model);
-        let norm = clip_global_norm(&self.model, &mut grads, self.config.max_grad_norm);
-        self.model = self
-            .optimizer
-            .step(self.config.lr, self.model.clone(), grads);
+        let norm = self.gradient_step(loss.total.clone());
         [
             loss.policy,
             loss.value,

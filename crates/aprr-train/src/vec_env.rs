@@ -54,4 +54,14 @@ pub trait VecEnv {
 
     /// Time spent so far.
     fn timings(&self) -> EnvTimings;
+
+    /// The expert's action for every environment's current observation (behaviour cloning),
+    /// or `false` when the task has no expert.
+    fn expert_actions(&self, out: &mut [Action]) -> bool {
+        let _ = out;
+        false
+    }
+
+    /// Stops running the expert (behaviour cloning is over; it only costs time from here on).
+    fn release_expert(&mut self) {}
 }

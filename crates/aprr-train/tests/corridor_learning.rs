@@ -114,3 +114,22 @@ fn resume_rejects_another_config_and_missing_checkpoints() {
         .to_string();
     assert!(e.contains("trainer.json"), "{e}");
 }
+
+#[test]
+fn behaviour_cloning_learns_the_expert_then_hands_over_to_ppo() {
+    let config = TrainConfig {
+        bc_env_steps: 8 * 32 * 40,
+        total_env_steps: 8 * 32 * 41,
+        ..config()
+    };
+    let mut t = Trainer::new(config, envs()).unwrap();
+    let ms = run(&mut t, 41);
+    assert!(ms[..40].iter().all(|m| m.phase == "bc"));
+    assert_eq!(ms[40].phase, "ppo");
+    assert!(ms[0].bc_accuracy < 0.9, "{}", ms[0].bc_accuracy);
+    let acc: Vec<f32> = ms.iter().map(|m| m.bc_accuracy).collect();
+    assert!(ms[39].bc_accuracy > 0.95, "{acc:?}");
+    // The expert always succeeds, and the cloned policy nearly so when it acts.
+    assert!(ms[39].success_rate == 1.0);
+    assert!(ms[40].success_rate > 0.9, "{}", ms[40].success_rate);
+}

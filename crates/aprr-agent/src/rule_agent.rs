@@ -51,10 +51,6 @@ pub struct RuleConfig {
     /// planner's dilation (0.15 m) is smaller than the robot's radius (0.3 m), so the last part
     /// of a plan that hugs furniture cannot be driven.
     pub reach_tolerance_m: f32,
-    /// Facing the visible object with its nearest cell farther than this, step forward once more
-    /// before stopping, unless blocked (ours: 0.95 m; the OVMM viewpoints lie within 1 m of the
-    /// object, and the plan can end up to `reach_tolerance_m` short of the goal region).
-    pub close_in_beyond_m: f32,
     /// Within this distance of the object, a collision while approaching it ends the approach:
     /// the robot is against the furniture the object rests on, metres (1.0).
     pub blocked_near_object_m: f32,
@@ -86,7 +82,6 @@ impl Default for RuleConfig {
             receptacle_radius_m: 0.8,
             stop_facing_deg: 20.0,
             reach_tolerance_m: 0.35,
-            close_in_beyond_m: 0.95,
             blocked_near_object_m: 1.0,
             stuck_window: 20,
             stuck_distance_m: 0.3,
@@ -379,29 +374,12 @@ impl RuleAgent {
             .any(|&k| (g.center(k / g.cols, k % g.cols) - here).length_squared() <= r2)
     }
 
-    /// Distance from the agent to the nearest of `cells` (m).
-    fn distance_to(&self, cells: &[usize]) -> f32 {
-        let g = self.map.geometry();
-        let p = self.map.pose();
-        let here = Vec2::new(p.x, p.y);
-        cells
-            .iter()
-            .map(|&k| (g.center(k / g.cols, k % g.cols) - here).length())
-            .fold(f32::INFINITY, f32::min)
-    }
-
     /// Turns to face the object; stops once facing it with the object in view (after up to four
     /// turns either side looking for it when the map's direction shows nothing).
     fn face_and_stop(&mut self, cells: &[usize]) -> Action {
         let err = heading_error_to(&self.map, cells).unwrap_or(0.0);
         let facing = err.abs() < self.config.stop_facing_deg.to_radians();
-        if facing
-            && self.target_visible
-            && !self.blocked
-            && self.distance_to(cells) > self.config.close_in_beyond_m
-        {
-            Action::MoveForward
-        } else if (facing && self.target_visible) || self.search_turns >= 4 {
+        if (facing && self.target_visible) || self.search_turns >= 4 {
             self.stop_reason = Some("stopped_at_target");
             Action::Stop
         } else if facing {

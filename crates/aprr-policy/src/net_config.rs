@@ -109,7 +109,7 @@ impl NetConfig {
                 self.map_size
             ));
         }
-        if !(self.max_depth_m > 0.0) {
+        if self.max_depth_m.is_nan() || self.max_depth_m <= 0.0 {
             return Err(format!(
                 "net.max_depth_m = {}, expected > 0",
                 self.max_depth_m

@@ -15,15 +15,11 @@ pub fn compute_gae(
     let n = last_values.len();
     let t = rewards.len() / n;
     let mut adv = vec![0.0f32; t * n];
-    for e in 0..n {
+    for (e, &bootstrap) in last_values.iter().enumerate() {
         let mut last = 0.0f32;
         for s in (0..t).rev() {
             let k = s * n + e;
-            let next_value = if s + 1 == t {
-                last_values[e]
-            } else {
-                values[k + n]
-            };
+            let next_value = if s + 1 == t { bootstrap } else { values[k + n] };
             let not_done = 1.0 - dones[k];
             let delta = rewards[k] + gamma * next_value * not_done - values[k];
             last = delta + gamma * lambda * not_done * last;

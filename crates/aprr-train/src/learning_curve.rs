@@ -6,6 +6,9 @@ use crate::trainer::UpdateMetrics;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// One curve: the value of a metric.
+type Series = fn(&UpdateMetrics) -> f64;
+
 /// Draws `metrics` to `path` (SVG).
 pub fn write_learning_curve(
     path: &Path,
@@ -23,18 +26,14 @@ pub fn write_learning_curve(
         .map_err(|e| err(e.to_string()))?;
     let panels = root.split_evenly((2, 1));
     let steps = metrics.last().map_or(1, |m| m.env_steps.max(1)) as f64;
-    let series: [(&str, Box<dyn Fn(&UpdateMetrics) -> f64>); 2] = [
-        (
-            "success rate (last 100 episodes)",
-            Box::new(|m| m.success_rate as f64),
-        ),
-        (
-            "mean return (last 100 episodes)",
-            Box::new(|m| m.mean_return as f64),
-        ),
+    let series: [(&str, Series); 2] = [
+        ("success rate (last 100 episodes)", |m| {
+            m.success_rate as f64
+        }),
+        ("mean return (last 100 episodes)", |m| m.mean_return as f64),
     ];
     for (panel, (label, f)) in panels.iter().zip(series) {
-        let ys: Vec<f64> = metrics.iter().map(|m| f(m)).collect();
+        let ys: Vec<f64> = metrics.iter().map(f).collect();
         let lo = ys.iter().copied().fold(0.0f64, f64::min);
         let hi = ys.iter().copied().fold(f64::MIN, f64::max).max(lo + 1e-3);
         let hi = if label.starts_with("success") {

@@ -137,7 +137,7 @@ impl TrainConfig {
                 "expected positive counts".into(),
             );
         }
-        if self.minibatches == 0 || self.num_envs % self.minibatches != 0 {
+        if self.minibatches == 0 || !self.num_envs.is_multiple_of(self.minibatches) {
             return bad(
                 "minibatches",
                 format!(
@@ -146,7 +146,9 @@ impl TrainConfig {
                 ),
             );
         }
-        if !(self.lr > 0.0) || !(self.clip > 0.0) || !(self.max_grad_norm > 0.0) {
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        if !positive(self.lr) || !positive(self.clip as f64) || !positive(self.max_grad_norm as f64)
+        {
             return bad("lr / clip / max_grad_norm", "expected > 0".into());
         }
         if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {

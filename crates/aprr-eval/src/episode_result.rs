@@ -1,5 +1,6 @@
 //! One line of `episodes.jsonl`.
 
+use crate::metrics::EpisodeMetrics;
 use serde::{Deserialize, Serialize};
 
 /// The record of one finished episode.
@@ -11,18 +12,9 @@ pub struct EpisodeResult {
     pub home: u32,
     /// The instruction, e.g. "cup on table (then to sink)".
     pub goal: String,
-    /// Success (SPEC section 2).
-    pub success: bool,
-    /// Oriented success (paper Eq. 9).
-    pub oriented_success: bool,
-    /// Euclidean distance to the nearest candidate's centre (m).
-    pub dtg: f32,
-    /// Geodesic distance to the nearest viewpoint (m).
-    pub dtg_geo: f32,
-    /// Pick-goal coverage of the final frame.
-    pub pic: f32,
-    /// Success weighted by path length.
-    pub spl: f32,
+    /// SR, oriented SR, DTG, DTG-geo, PIC and SPL (SPEC section 2), as top-level JSON fields.
+    #[serde(flatten)]
+    pub metrics: EpisodeMetrics,
     /// Steps taken.
     pub steps: u32,
     /// Rejected moves.

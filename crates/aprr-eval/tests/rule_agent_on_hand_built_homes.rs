@@ -52,11 +52,11 @@ fn finds_a_visible_target_and_stops_at_a_viewpoint() {
     let mut agent = RuleAgent::new(RuleConfig::default()).unwrap();
     let (result, trajectory) =
         run_episode(&mut env, &mut GtDetector::new(), &mut agent, &episode, 0).unwrap();
-    assert!(result.success, "{result:?}");
+    assert!(result.metrics.success, "{result:?}");
     assert_eq!(result.end_reason, "stop:stopped_at_target");
     assert!(result.steps < 200, "{} steps", result.steps);
     assert!(
-        result.pic > 0.001 && result.spl > 0.0 && result.dtg < 1.2,
+        result.metrics.pic > 0.001 && result.metrics.spl > 0.0 && result.metrics.dtg < 1.2,
         "{result:?}"
     );
     assert_eq!(trajectory.poses.len() as u32, result.steps + 1);

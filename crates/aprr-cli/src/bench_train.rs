@@ -23,7 +23,12 @@ struct TrainReport {
 }
 
 /// Times `updates` PPO updates after one warm-up update.
-pub fn bench_train(config: &Option<PathBuf>, updates: usize, json: bool) -> Result<()> {
+pub fn bench_train(
+    config: &Option<PathBuf>,
+    weights: &Option<PathBuf>,
+    updates: usize,
+    json: bool,
+) -> Result<()> {
     anyhow::ensure!(updates >= 1, "--updates must be at least 1");
     let config = match config {
         Some(p) => TrainConfig::from_toml_file(p)?,
@@ -31,6 +36,9 @@ pub fn bench_train(config: &Option<PathBuf>, updates: usize, json: bool) -> Resu
     };
     let envs = ObjectNavEnvs::new(&config)?;
     let mut trainer = Trainer::new(config.clone(), envs)?;
+    if let Some(w) = weights {
+        trainer.load_weights(w)?;
+    }
     trainer.update()?;
     let ms: Vec<UpdateMetrics> = (0..updates)
         .map(|_| trainer.update())

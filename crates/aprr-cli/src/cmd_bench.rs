@@ -38,6 +38,10 @@ struct TrainArgs {
     /// Timed updates (after one warm-up update).
     #[arg(long, default_value_t = 3)]
     updates: usize,
+    /// Start from these weights (safetensors) instead of a fresh network: a trained policy runs
+    /// long episodes, a fresh one resets every few steps.
+    #[arg(long)]
+    weights: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -116,7 +120,7 @@ pub fn run(a: Args) -> Result<()> {
     match a.what {
         What::Sim(s) => bench_sim(s),
         What::Map(m) => crate::bench_map::bench_map(m.episodes, m.steps, m.json, &m.config),
-        What::Train(t) => crate::bench_train::bench_train(&t.config, t.updates, t.json),
+        What::Train(t) => crate::bench_train::bench_train(&t.config, &t.weights, t.updates, t.json),
     }
 }
 

@@ -149,6 +149,20 @@ impl<E: VecEnv> Trainer<E> {
         })
     }
 
+    /// Starts from the weights of the checkpoint at `path` (its network config must be this
+    /// run's), keeping the fresh optimizer and counters.
+    pub fn load_weights(&mut self, path: &std::path::Path) -> TrainResult<()> {
+        let (model, meta) = aprr_policy::load_checkpoint(path, &self.device)?;
+        if meta.net != self.config.net {
+            return Err(crate::TrainError::Config {
+                field: path.display().to_string(),
+                message: "its net config differs from this run's [net]".into(),
+            });
+        }
+        self.model = model;
+        Ok(())
+    }
+
     /// The configuration.
     pub fn config(&self) -> &TrainConfig {
         &self.config

@@ -18,6 +18,8 @@ const FROZEN: u8 = 1;
 const SEEDED: u8 = 2;
 /// The cell cannot be entered.
 const BLOCKED: u8 = 4;
+/// Blocked cells around the grid in the march's padded copy.
+const PAD: usize = 2;
 
 /// A seed: a cell index and its known distance (m). Seeded cells keep their value.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,9 +37,9 @@ pub struct FastMarching {
     buckets: Vec<Vec<u32>>,
     /// Seed indices sorted by distance.
     order: Vec<u32>,
-    /// Final distances, `INFINITY` until a cell is frozen.
+    /// Final distances on the padded grid, `INFINITY` until a cell is frozen.
     known: Vec<f32>,
-    /// Per cell: [`FROZEN`], [`SEEDED`], [`BLOCKED`] bits.
+    /// Per padded cell: [`FROZEN`], [`SEEDED`], [`BLOCKED`] bits.
     state: Vec<u8>,
 }
 
@@ -74,10 +76,19 @@ impl FastMarching {
         self.run(g, passable, seeds, f32::INFINITY, Some(cell), distance);
     }
 
-    /// Reserves buffers for grids of up to `cells` cells, so later solves allocate nothing.
-    pub fn reserve(&mut self, cells: usize) {
-        self.known.reserve(cells.saturating_sub(self.known.len()));
-        self.state.reserve(cells.saturating_sub(self.state.len()));
+    /// Cells of the padded copy of a `rows x cols` grid (the size `distance` reaches during a
+    /// solve).
+    pub fn padded_len(rows: usize, cols: usize) -> usize {
+        (rows + 2 * PAD) * (cols + 2 * PAD)
+    }
+
+    /// Reserves buffers for grids of up to `rows x cols` cells, so later solves allocate nothing
+    /// (the `distance` buffer passed to a solve needs [`FastMarching::padded_len`] too).
+    pub fn reserve(&mut self, rows: usize, cols: usize) {
+        let cells = rows * cols;
+        let padded = Self::padded_len(rows, cols);
+        self.known.reserve(padded.saturating_sub(self.known.len()));
+        self.state.reserve(padded.saturating_sub(self.state.len()));
         self.order.reserve(cells.saturating_sub(self.order.len()));
         self.buckets.resize_with(RING, Vec::new);
         for b in &mut self.buckets {
@@ -94,30 +105,39 @@ impl FastMarching {
         stop_cell: Option<usize>,
         distance: &mut Vec<f32>,
     ) {
+        // The march runs on a copy of the grid padded by two blocked cells on every side, so the
+        // inner loop reads neighbours (and the second-order cells beyond them) without bounds
+        // checks.
         let n = g.len();
-        distance.clear();
-        distance.resize(n, f32::INFINITY);
+        let pc = g.cols + 2 * PAD;
+        let pad = |k: usize| (k / g.cols + PAD) * pc + k % g.cols + PAD;
+        let pn = (g.rows + 2 * PAD) * pc;
         self.known.clear();
-        self.known.resize(n, f32::INFINITY);
+        self.known.resize(pn, f32::INFINITY);
         self.state.clear();
-        self.state
-            .extend(passable.iter().map(|&p| if p { 0 } else { BLOCKED }));
-        self.buckets.resize_with(RING, Vec::new);
-        for b in &mut self.buckets {
-            b.clear();
+        self.state.resize(pn, BLOCKED);
+        for r in 0..g.rows {
+            let row = &passable[r * g.cols..(r + 1) * g.cols];
+            let out = &mut self.state[(r + PAD) * pc + PAD..(r + PAD) * pc + PAD + g.cols];
+            for (s, &p) in out.iter_mut().zip(row) {
+                *s = if p { 0 } else { BLOCKED };
+            }
         }
+        // `distance` holds the tentative values (padded) during the march.
+        distance.clear();
+        distance.resize(pn, f32::INFINITY);
         for s in seeds {
-            if s.cell < n && passable[s.cell] && s.distance < distance[s.cell] {
-                distance[s.cell] = s.distance;
-                self.state[s.cell] |= SEEDED;
+            if s.cell < n && passable[s.cell] && s.distance < distance[pad(s.cell)] {
+                distance[pad(s.cell)] = s.distance;
+                self.state[pad(s.cell)] |= SEEDED;
             }
         }
         self.order.clear();
         self.order.extend(
             seeds
                 .iter()
-                .filter(|s| s.cell < n && self.state[s.cell] & SEEDED != 0)
-                .map(|s| s.cell as u32),
+                .filter(|s| s.cell < n && self.state[pad(s.cell)] & SEEDED != 0)
+                .map(|s| pad(s.cell) as u32),
         );
         self.order.sort_unstable_by(|&a, &b| {
             distance[a as usize]
@@ -125,10 +145,31 @@ impl FastMarching {
                 .then(a.cmp(&b))
         });
         self.order.dedup();
-        let scale = BUCKETS_PER_CELL / g.cell;
+        self.march(g.cell, pc, max_distance, stop_cell.map(pad), distance);
+        // Only frozen values are final: cells left open (early stop) are reported unreached.
+        for r in 0..g.rows {
+            let src = &self.known[(r + PAD) * pc + PAD..(r + PAD) * pc + PAD + g.cols];
+            distance[r * g.cols..(r + 1) * g.cols].copy_from_slice(src);
+        }
+        distance.truncate(n);
+    }
+
+    /// The march proper on the padded grid (`pc` columns): freezes cells bucket by bucket.
+    fn march(
+        &mut self,
+        h: f32,
+        pc: usize,
+        max_distance: f32,
+        stop_cell: Option<usize>,
+        distance: &mut [f32],
+    ) {
+        self.buckets.resize_with(RING, Vec::new);
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        let scale = BUCKETS_PER_CELL / h;
         let bucket_of = |d: f32| (d * scale) as u32 as u64;
         let Some(&first) = self.order.first() else {
-            distance.copy_from_slice(&self.known);
             return;
         };
         let (mut b, mut next_seed, mut open) = (bucket_of(distance[first as usize]), 0, 0usize);
@@ -159,18 +200,11 @@ impl FastMarching {
                 if stop_cell == Some(i) {
                     break 'march;
                 }
-                let (r, c) = (i / g.cols, i % g.cols);
-                let neighbours = [
-                    (r > 0).then(|| (i - g.cols, r - 1, c)),
-                    (r + 1 < g.rows).then(|| (i + g.cols, r + 1, c)),
-                    (c > 0).then(|| (i - 1, r, c - 1)),
-                    (c + 1 < g.cols).then(|| (i + 1, r, c + 1)),
-                ];
-                for (j, rj, cj) in neighbours.into_iter().flatten() {
+                for j in [i - pc, i + pc, i - 1, i + 1] {
                     if self.state[j] != 0 {
                         continue;
                     }
-                    let u = eikonal_update(g, &self.known, j, rj, cj);
+                    let u = eikonal_update(&self.known, j, pc, h);
                     if u < distance[j] {
                         distance[j] = u;
                         let ub = bucket_of(u).clamp(b, b + RING as u64 - 1);
@@ -184,43 +218,24 @@ impl FastMarching {
             }
             b += 1;
         }
-        // Only frozen values are final: cells left open (early stop) are reported unreached.
-        distance.copy_from_slice(&self.known);
     }
 }
 
-/// The upwind term of one axis at cell `j` (neighbours `step` apart; `lo`/`hi` tell which of the
-/// one- and two-away cells exist): `(u1, alpha, v)` for `alpha (u - v)^2 / h^2`, from the smaller
-/// frozen neighbour `u1`; second order (`alpha = 9/4`, `v = (4 u1 - u2) / 3`) when the cell beyond
-/// it is frozen and no larger (Sethian's scheme). `u1` is `INFINITY` when neither side is frozen.
+/// The upwind term of one axis at cell `j` (neighbours `step` apart, on the padded grid):
+/// `(u1, alpha, v)` for `alpha (u - v)^2 / h^2`, from the smaller frozen neighbour `u1`; second
+/// order (`alpha = 9/4`, `v = (4 u1 - u2) / 3`) when the cell beyond it is frozen and no larger
+/// (Sethian's scheme). `u1` is `INFINITY` when neither side is frozen.
 #[inline(always)]
-fn axis_term(
-    known: &[f32],
-    j: usize,
-    step: usize,
-    lo: (bool, bool),
-    hi: (bool, bool),
-) -> (f32, f32, f32) {
-    let l = if lo.0 { known[j - step] } else { f32::INFINITY };
-    let r = if hi.0 { known[j + step] } else { f32::INFINITY };
+fn axis_term(known: &[f32], j: usize, step: usize) -> (f32, f32, f32) {
+    debug_assert!(j >= 2 * step && j + 2 * step < known.len());
+    // SAFETY: `j` is an open (never blocked) cell of the padded grid, so it lies at least `PAD`
+    // = 2 rows and columns inside the border: `j +- 2 * step` is in bounds for `step` 1 or `pc`.
+    let at = |k: usize| unsafe { *known.get_unchecked(k) };
+    let (l, r) = (at(j - step), at(j + step));
     let (u1, u2) = if l <= r {
-        (
-            l,
-            if lo.1 {
-                known[j - 2 * step]
-            } else {
-                f32::INFINITY
-            },
-        )
+        (l, at(j - 2 * step))
     } else {
-        (
-            r,
-            if hi.1 {
-                known[j + 2 * step]
-            } else {
-                f32::INFINITY
-            },
-        )
+        (r, at(j + 2 * step))
     };
     if u2 <= u1 {
         (u1, 2.25, (4.0 * u1 - u2) * (1.0 / 3.0))
@@ -229,20 +244,12 @@ fn axis_term(
     }
 }
 
-/// Upwind solution of |grad u| = 1 at cell `j` (row `r`, column `c`) from its frozen neighbours (second order where
-/// the stencil allows, first order otherwise).
+/// Upwind solution of |grad u| = 1 at cell `j` of the padded grid (`pc` columns, cell `h` m)
+/// from its frozen neighbours (second order where the stencil allows, first order otherwise).
 #[inline(always)]
-fn eikonal_update(g: &GridGeometry, known: &[f32], j: usize, r: usize, c: usize) -> f32 {
-    let w = g.cols;
-    let x = axis_term(known, j, 1, (c > 0, c > 1), (c + 1 < w, c + 2 < w));
-    let y = axis_term(
-        known,
-        j,
-        w,
-        (r > 0, r > 1),
-        (r + 1 < g.rows, r + 2 < g.rows),
-    );
-    let h = g.cell;
+fn eikonal_update(known: &[f32], j: usize, pc: usize, h: f32) -> f32 {
+    let x = axis_term(known, j, 1);
+    let y = axis_term(known, j, pc);
     let one_axis = |(_, a, v): (f32, f32, f32)| v + h / a.sqrt();
     match (x.0.is_finite(), y.0.is_finite()) {
         (true, true) => {

@@ -179,10 +179,12 @@ impl Planner {
         for v in [&mut self.passable, &mut self.marked] {
             v.reserve(n - v.len());
         }
-        self.distance.reserve(n - self.distance.len());
+        // The fast-marching distance buffer holds the padded grid during a solve.
+        let padded = FastMarching::padded_len(side, side);
+        self.distance.reserve(padded - self.distance.len());
         self.prefix.reserve(n - self.prefix.len());
         self.seeds.reserve(n - self.seeds.len());
-        self.fmm.reserve(n);
+        self.fmm.reserve(side, side);
     }
 
     /// `passable` = not within `d` cells (a disk) of an obstacle, via per-row prefix sums.

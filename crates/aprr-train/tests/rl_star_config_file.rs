@@ -13,6 +13,20 @@ fn the_shipped_config_equals_the_defaults() {
 }
 
 #[test]
+fn the_behaviour_cloning_variant_differs_only_in_bc_env_steps() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/rl_star_bc.toml");
+    let c = TrainConfig::from_toml_file(&path).unwrap();
+    assert_eq!(c.bc_env_steps, 300_000);
+    assert_eq!(
+        TrainConfig {
+            bc_env_steps: 0,
+            ..c
+        },
+        TrainConfig::default()
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -333,25 +333,24 @@ impl<E: VecEnv> Trainer<E> {
             entropy: c.entropy_coef,
             clip_value: c.clip_value_loss,
         };
-        let n = self.rollout.envs;
-        let per = n / c.minibatches;
-        let mut order: Vec<usize> = (0..n).collect();
-        let mut sums = [0.0f32; 6];
-        let mut count = 0.0f32;
-        for _ in 0..c.epochs {
-            order.shuffle(&mut self.rng);
-            for envs in order.clone().chunks(per) {
-                let stats = self.minibatch(envs, advantages, returns, &coefficients);
-                sums.iter_mut().zip(stats).for_each(|(s, v)| *s += v);
-                count += 1.0;
-            }
-        }
-        sums.map(|s| s / count)
+        self.epochs(|t, envs| t.minibatch(envs, advantages, returns, &coefficients))
     }
 
     /// Behaviour-cloning passes, with PPO's epochs and minibatches. Returns the means of
     /// [cross-entropy, 0, 0, 0, accuracy, grad norm].
     fn bc_epochs(&mut self) -> [f32; 6] {
+        self.epochs(|t, envs| {
+            let (out, index) = t.forward_sequences(envs);
+            let actions = gather(&t.rollout.actions, &index);
+            let (total, ce, acc) = bc_loss(out.logits, &actions);
+            let norm = t.gradient_step(total);
+            [ce, 0.0, 0.0, 0.0, acc, norm]
+        })
+    }
+
+    /// Runs `step` on each minibatch of environments (`minibatches` per epoch, reshuffled every
+    /// epoch) and returns the means of its six statistics.
+    fn epochs(&mut self, mut step: impl FnMut(&mut Self, &[usize]) -> [f32; 6]) -> [f32; 6] {
         let n = self.rollout.envs;
         let per = n / self.config.minibatches;
         let mut order: Vec<usize> = (0..n).collect();
@@ -360,13 +359,8 @@ impl<E: VecEnv> Trainer<E> {
         for _ in 0..self.config.epochs {
             order.shuffle(&mut self.rng);
             for envs in order.clone().chunks(per) {
-                let (out, index) = self.forward_sequences(envs);
-                let actions = gather(&self.rollout.actions, &index);
-                let (total, ce, acc) = bc_loss(out.logits, &actions);
-                let norm = self.gradient_step(total);
-                for (s, x) in sums.iter_mut().zip([ce, 0.0, 0.0, 0.0, acc, norm]) {
-                    *s += x;
-                }
+                let stats = step(self, envs);
+                sums.iter_mut().zip(stats).for_each(|(s, v)| *s += v);
                 count += 1.0;
             }
         }

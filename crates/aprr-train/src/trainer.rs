@@ -201,9 +201,11 @@ impl<E: VecEnv> Trainer<E> {
         if !bc {
             self.envs.release_expert();
         }
-        let (inference_s, env_wall_s) = self.collect_rollout(bc)?;
+        // One inference copy of the network serves the rollout and its bootstrap value.
+        let policy = Policy::new(&self.model, self.config.net.clone());
+        let (inference_s, env_wall_s) = self.collect_rollout(&policy, bc)?;
         let t_learn = Instant::now();
-        let (advantages, returns) = self.advantages()?;
+        let (advantages, returns) = self.advantages(&policy)?;
         let losses = if bc {
             self.bc_epochs()
         } else {
@@ -251,9 +253,8 @@ impl<E: VecEnv> Trainer<E> {
     /// Steps the environments `rollout_steps` times with actions sampled from the current
     /// policy (the expert's with `bc`), storing everything PPO needs. Returns (inference,
     /// environment) wall seconds.
-    fn collect_rollout(&mut self, bc: bool) -> TrainResult<(f64, f64)> {
+    fn collect_rollout(&mut self, policy: &Policy, bc: bool) -> TrainResult<(f64, f64)> {
         let (t, n) = (self.config.rollout_steps, self.envs.num_envs());
-        let policy = Policy::new(&self.model, self.config.net.clone());
         let (h0, c0) = self.state.to_vecs();
         self.rollout.start(t, n, h0, c0);
         let (mut inference_s, mut env_s) = (0.0, 0.0);
@@ -307,9 +308,8 @@ impl<E: VecEnv> Trainer<E> {
     }
 
     /// GAE over the rollout, bootstrapped from the value of the observation after it.
-    fn advantages(&mut self) -> TrainResult<(Vec<f32>, Vec<f32>)> {
+    fn advantages(&mut self, policy: &Policy) -> TrainResult<(Vec<f32>, Vec<f32>)> {
         self.envs.observe(&self.config.net, &mut self.obs)?;
-        let policy = Policy::new(&self.model, self.config.net.clone());
         let mut state = self.state.clone();
         let last = policy.step(&self.obs, &mut state, &self.keep)?;
         let r = &self.rollout;

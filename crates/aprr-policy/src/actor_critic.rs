@@ -70,8 +70,8 @@ pub struct ActorCritic {
     critic: Linear,
 }
 
-/// Serialises seeded initialisations: burn's generator is seeded per device (possibly process
-/// wide), so two threads initialising at once would interleave their draws.
+/// Serialises initialisations: burn's generator is seeded per device (possibly process wide), so
+/// any draw made while a seeded initialisation runs, in another thread, would change its weights.
 static INIT_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 impl ActorCritic {
@@ -80,12 +80,18 @@ impl ActorCritic {
     pub fn seeded(config: &NetConfig, device: &Device, seed: u64) -> Self {
         let _guard = INIT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
         device.seed(seed);
-        Self::new(config, device)
+        Self::build(config, device)
     }
 
     /// A freshly initialised network (weights from the device's generator; see
     /// [`seeded`](Self::seeded) for reproducible ones).
     pub fn new(config: &NetConfig, device: &Device) -> Self {
+        let _guard = INIT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+        Self::build(config, device)
+    }
+
+    /// The layers, drawing from the device's generator (callers hold `INIT_LOCK`).
+    fn build(config: &NetConfig, device: &Device) -> Self {
         let [c1, c2, c3] = config.conv_channels;
         let (oh, ow) = conv_output(config.image_height, config.image_width);
         let conv = |i, o, k, s| {

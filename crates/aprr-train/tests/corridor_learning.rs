@@ -7,6 +7,15 @@ use aprr_train::{
     CorridorEnvs, TrainConfig, Trainer, UpdateMetrics, load_train_checkpoint, save_train_checkpoint,
 };
 
+/// The tests of this file run one at a time: burn's CPU kernels share rayon's pool, and a
+/// sibling test's load there changes how float reductions are split, hence the last bits of the
+/// results the resume test compares.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn config() -> TrainConfig {
     TrainConfig {
         seed: 7,
@@ -43,6 +52,7 @@ fn run(trainer: &mut Trainer<CorridorEnvs>, updates: u64) -> Vec<UpdateMetrics> 
 
 #[test]
 fn success_rises_from_chance_to_over_90_percent() {
+    let _serial = serial();
     let mut t = Trainer::new(config(), envs()).unwrap();
     let first = t.update().unwrap();
     let mut last = first.clone();
@@ -64,6 +74,7 @@ fn success_rises_from_chance_to_over_90_percent() {
 
 #[test]
 fn resume_gives_the_same_run() {
+    let _serial = serial();
     let dir = std::env::temp_dir().join(format!("aprr_resume_{}", std::process::id()));
     let mut a = Trainer::new(config(), envs()).unwrap();
     let straight = run(&mut a, 4);
@@ -98,6 +109,7 @@ fn resume_gives_the_same_run() {
 
 #[test]
 fn resume_rejects_another_config_and_missing_checkpoints() {
+    let _serial = serial();
     let dir = std::env::temp_dir().join(format!("aprr_resume_bad_{}", std::process::id()));
     let mut t = Trainer::new(config(), envs()).unwrap();
     t.update().unwrap();
@@ -117,6 +129,7 @@ fn resume_rejects_another_config_and_missing_checkpoints() {
 
 #[test]
 fn behaviour_cloning_learns_the_expert_then_hands_over_to_ppo() {
+    let _serial = serial();
     let config = TrainConfig {
         bc_env_steps: 8 * 32 * 40,
         total_env_steps: 8 * 32 * 41,

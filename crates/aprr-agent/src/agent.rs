@@ -22,6 +22,13 @@ pub trait Agent: Send {
     /// The next action.
     fn act(&mut self, percept: &Percept<'_>) -> Action;
 
+    /// Tells the agent that `action`, not the one its last `act` returned, was executed (when
+    /// another agent drives and this one labels or advises: DAgger's expert, APRR's rule model),
+    /// so its bookkeeping (collision marking, stuck detection) follows what really happened.
+    fn executed(&mut self, action: Action) {
+        let _ = action;
+    }
+
     /// The agent's last decision as a distribution over [`Action::ALL`] (STOP, MOVE_FORWARD,
     /// TURN_LEFT, TURN_RIGHT), when it can serve as a rule model (APRR's A_rule, Eq. 5).
     fn action_distribution(&self) -> Option<[f32; 4]> {

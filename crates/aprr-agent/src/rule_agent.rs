@@ -475,6 +475,10 @@ impl Agent for RuleAgent {
         action
     }
 
+    fn executed(&mut self, action: Action) {
+        self.last_action = Some(action);
+    }
+
     fn action_distribution(&self) -> Option<[f32; 4]> {
         Some(self.distribution)
     }

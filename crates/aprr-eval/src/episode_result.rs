@@ -23,6 +23,11 @@ pub struct EpisodeResult {
     pub path_length_m: f32,
     /// Geodesic distance from the start to the nearest viewpoint (m).
     pub shortest_path_m: f32,
+    /// Largest fraction of the final frame covered by one candidate's ground-truth mask, wherever
+    /// the agent stood (a diagnostic: with `dtg_geo` it tells a stop at the wrong place from a
+    /// stop at the right place looking the wrong way). 0 in records written before it existed.
+    #[serde(default)]
+    pub final_coverage: f32,
     /// Why it ended: `stop:<agent's reason>` or `max_steps`.
     pub end_reason: String,
     /// Wall time of the episode (s); the only field that differs between identical runs.

@@ -90,6 +90,7 @@ pub fn run_episode(
         collisions: last.collisions,
         path_length_m: path,
         shortest_path_m: shortest,
+        final_coverage: last.target_coverage,
         end_reason,
         wall_s: t0.elapsed().as_secs_f64(),
     };

@@ -91,8 +91,9 @@ impl FastMarching {
         self.state.reserve(padded.saturating_sub(self.state.len()));
         self.order.reserve(cells.saturating_sub(self.order.len()));
         self.buckets.resize_with(RING, Vec::new);
+        // Capacity, not headroom: an early-stopped march leaves entries in the buckets.
         for b in &mut self.buckets {
-            b.reserve(cells / RING);
+            b.reserve((cells / RING).saturating_sub(b.len()));
         }
     }
 

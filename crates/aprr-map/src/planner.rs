@@ -8,7 +8,7 @@
 
 use crate::config::PlannerConfig;
 use crate::semantic_map::{Channel, SemanticMap};
-use aprr_grid::{FastMarching, GridGeometry, Seed};
+use aprr_grid::{DiskDilation, FastMarching, GridGeometry, Seed};
 use aprr_types::{Action, wrap_angle};
 use glam::Vec2;
 
@@ -46,7 +46,10 @@ pub struct Planner {
     passable: Vec<bool>,
     distance: Vec<f32>,
     seeds: Vec<Seed>,
-    prefix: Vec<u32>,
+    /// The window's obstacle and collision cells padded by the dilation radius.
+    blocked: Vec<u8>,
+    dilation: DiskDilation,
+    is_goal: Vec<u8>,
     marked: Vec<bool>,
 }
 
@@ -105,7 +108,7 @@ impl Planner {
         };
         let g = *map.geometry();
         let agent = map.agent_cell();
-        self.reserve(map.config().local_cells + 2 * dilation + 2);
+        self.reserve(map.config().local_cells + 2, dilation);
         self.window = window(map, goal.cells, map.config().local_cells);
         let [r0, c0, r1, c1] = self.window;
         let wg = GridGeometry {
@@ -170,63 +173,53 @@ impl Planner {
         }
     }
 
-    /// Sizes every buffer for windows up to `side` x `side` once, so planning allocates nothing.
-    fn reserve(&mut self, side: usize) {
+    /// Sizes every buffer for windows up to `side` x `side` and dilations up to `d` once, so
+    /// planning allocates nothing.
+    fn reserve(&mut self, side: usize, d: usize) {
         let n = side * side;
-        if self.passable.capacity() >= n {
-            return;
-        }
         for v in [&mut self.passable, &mut self.marked] {
-            v.reserve(n - v.len());
+            v.reserve(n.saturating_sub(v.len()));
         }
         // The fast-marching distance buffer holds the padded grid during a solve.
         let padded = FastMarching::padded_len(side, side);
-        self.distance.reserve(padded - self.distance.len());
-        self.prefix.reserve(n - self.prefix.len());
-        self.seeds.reserve(n - self.seeds.len());
+        self.distance
+            .reserve(padded.saturating_sub(self.distance.len()));
+        self.is_goal.reserve(n.saturating_sub(self.is_goal.len()));
+        let with_margin = (side + 2 * d) * (side + 2 * d);
+        self.blocked
+            .reserve(with_margin.saturating_sub(self.blocked.len()));
+        self.seeds.reserve(n.saturating_sub(self.seeds.len()));
         self.fmm.reserve(side, side);
+        self.dilation.reserve(side, side, d);
     }
 
-    /// `passable` = not within `d` cells (a disk) of an obstacle, via per-row prefix sums.
+    /// `passable` = not within `d` cells (a disk) of an obstacle or a collision mark. Cells
+    /// beyond the map's edge count as free.
     fn dilate(&mut self, map: &SemanticMap, d: usize) {
         let g = map.geometry();
         let (obstacle, collisions) = (map.layer(Channel::Obstacle), map.collisions());
         let [r0, c0, r1, c1] = self.window;
         let (rows, cols) = (r1 - r0 + 1, c1 - c0 + 1);
-        // Prefix sums over the window widened by d on every side (clipped to the map).
+        let pcols = cols + 2 * d;
+        self.blocked.clear();
+        self.blocked.resize((rows + 2 * d) * pcols, 0);
+        // The window widened by d on every side, clipped to the map.
         let (er0, ec0) = (r0.saturating_sub(d), c0.saturating_sub(d));
         let (er1, ec1) = ((r1 + d).min(g.rows - 1), (c1 + d).min(g.cols - 1));
-        let pw = ec1 - ec0 + 2;
-        self.prefix.clear();
-        self.prefix.resize((er1 - er0 + 1) * pw, 0);
         for r in er0..=er1 {
-            let row = &mut self.prefix[(r - er0) * pw..(r - er0 + 1) * pw];
-            for c in ec0..=ec1 {
-                let k = g.index(r, c);
-                row[c - ec0 + 1] = row[c - ec0] + (obstacle[k] | collisions[k]) as u32;
+            let src = g.index(r, ec0)..=g.index(r, ec1);
+            let at = (r + d - r0) * pcols + ec0 + d - c0;
+            let out = &mut self.blocked[at..at + ec1 - ec0 + 1];
+            for ((o, &a), &b) in out
+                .iter_mut()
+                .zip(&obstacle[src.clone()])
+                .zip(&collisions[src])
+            {
+                *o = a | b;
             }
         }
-        self.passable.clear();
-        self.passable.resize(rows * cols, true);
-        let di = d as i64;
-        for r in r0..=r1 {
-            for dy in -di..=di {
-                let rr = r as i64 + dy;
-                if rr < er0 as i64 || rr > er1 as i64 {
-                    continue;
-                }
-                let half = ((di * di - dy * dy) as f64).sqrt() as i64;
-                let row = &self.prefix[(rr as usize - er0) * pw..(rr as usize - er0 + 1) * pw];
-                let out = &mut self.passable[(r - r0) * cols..(r - r0 + 1) * cols];
-                for (c, p) in (c0..=c1).zip(out.iter_mut()) {
-                    let lo = (c as i64 - half).max(ec0 as i64) as usize - ec0;
-                    let hi = ((c as i64 + half).min(ec1 as i64) as usize) - ec0 + 1;
-                    if row[hi] > row[lo] {
-                        *p = false;
-                    }
-                }
-            }
-        }
+        self.dilation
+            .free_cells(&self.blocked, rows, cols, d, &mut self.passable);
     }
 
     fn clear_around(&mut self, agent_local: usize, wg: &GridGeometry) {
@@ -255,7 +248,7 @@ impl Planner {
         self.marked.clear();
         self.marked.resize(wg.len(), false);
         let r = (goal.radius_m / g.cell).round() as i64;
-        let mut is_goal = std::mem::take(&mut self.prefix);
+        let mut is_goal = std::mem::take(&mut self.is_goal);
         is_goal.clear();
         is_goal.resize(wg.len(), 0);
         for &k in goal.cells {
@@ -295,7 +288,7 @@ impl Planner {
                 }
             }
         }
-        self.prefix = is_goal;
+        self.is_goal = is_goal;
     }
 
     /// The cell within the step ring around the agent with the smallest distance (ties: lowest index).

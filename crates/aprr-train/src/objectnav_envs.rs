@@ -192,6 +192,9 @@ impl Slot {
         self.sim_s += t.elapsed().as_secs_f64();
         self.actions.push(action);
         self.prev_action = Some(action);
+        if let Some(e) = &mut self.expert {
+            e.executed(action);
+        }
         let success = p.end == Some(EndReason::Stop) && p.success_if_stopped;
         let mut reward =
             task.slack_reward + task.distance_weight * (self.distance - p.geodesic_to_viewpoint);

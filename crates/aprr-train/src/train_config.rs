@@ -46,9 +46,14 @@ pub struct TrainConfig {
     /// Write a checkpoint every this many updates.
     pub checkpoint_every: u64,
     /// Behaviour cloning from Rule* before PPO (ours, not the paper's RL*): environment steps
-    /// driven by the expert whose actions the policy learns by cross-entropy (and its critic the
-    /// returns); 0 trains with PPO from scratch.
+    /// whose expert actions the policy learns by cross-entropy (the critic starts learning with
+    /// PPO); 0 trains with PPO from scratch.
     pub bc_env_steps: u64,
+    /// The share of executed actions that are the expert's at the end of behaviour cloning: it
+    /// falls linearly from 1 at the start to this value, the policy's own samples making up the
+    /// rest while the expert still labels every step (DAgger, Ross et al. 2011). 1 = plain
+    /// behaviour cloning, the expert drives throughout.
+    pub bc_expert_share_end: f32,
     /// The network.
     pub net: NetConfig,
     /// The task.
@@ -104,6 +109,7 @@ impl Default for TrainConfig {
             normalize_advantages: true,
             checkpoint_every: 10,
             bc_env_steps: 0,
+            bc_expert_share_end: 1.0,
             net: NetConfig::default(),
             task: TaskConfig::default(),
         }
@@ -153,6 +159,12 @@ impl TrainConfig {
         }
         if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
             return bad("gamma / gae_lambda", "expected values in [0, 1]".into());
+        }
+        if !(0.0..=1.0).contains(&self.bc_expert_share_end) {
+            return bad(
+                "bc_expert_share_end",
+                format!("{}, expected a share in [0, 1]", self.bc_expert_share_end),
+            );
         }
         if self.checkpoint_every == 0 {
             return bad("checkpoint_every", "expected at least 1".into());

@@ -15,8 +15,8 @@ use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use aprr_policy::burn::prelude::*;
 use aprr_policy::{ActorCritic, LstmState, ObsBatch, Policy, PolicyState, choose, float_tensor};
 use aprr_types::Action;
-use rand::SeedableRng;
 use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -245,6 +245,14 @@ impl<E: VecEnv> Trainer<E> {
         })
     }
 
+    /// The share of executed actions that are the expert's in this update's behaviour cloning:
+    /// 1 at the start, falling linearly to `bc_expert_share_end` at `bc_env_steps`.
+    fn expert_share(&self) -> f32 {
+        let c = &self.config;
+        let progress = self.env_steps as f32 / c.bc_env_steps.max(1) as f32;
+        1.0 - (1.0 - c.bc_expert_share_end) * progress.min(1.0)
+    }
+
     /// Whether this update clones the expert (the first `bc_env_steps`).
     fn in_bc_phase(&self) -> bool {
         self.env_steps < self.config.bc_env_steps
@@ -259,6 +267,8 @@ impl<E: VecEnv> Trainer<E> {
         self.rollout.start(t, n, h0, c0);
         let (mut inference_s, mut env_s) = (0.0, 0.0);
         let mut actions = vec![Action::Stop; n];
+        let mut labels = vec![Action::Stop; n];
+        let expert_share = self.expert_share();
         for _ in 0..t {
             let t_env = Instant::now();
             self.envs.observe(&self.config.net, &mut self.obs)?;
@@ -268,7 +278,7 @@ impl<E: VecEnv> Trainer<E> {
             inference_s += t_inf.elapsed().as_secs_f64();
             self.rollout.obs.extend(&self.obs);
             self.rollout.keep.extend_from_slice(&self.keep);
-            if bc && !self.envs.expert_actions(&mut actions) {
+            if bc && !self.envs.expert_actions(&mut labels) {
                 return Err(crate::TrainError::Config {
                     field: "bc_env_steps".into(),
                     message: "behaviour cloning needs environments with an expert".into(),
@@ -276,11 +286,17 @@ impl<E: VecEnv> Trainer<E> {
             }
             for (i, a) in actions.iter_mut().enumerate() {
                 let p: [f32; 4] = out.probs[4 * i..4 * i + 4].try_into().expect("4 actions");
-                if !bc {
-                    *a = choose(&p, ActionSelection::Sample, &mut self.rng);
-                }
-                self.rollout.actions.push(a.index() as i64);
-                self.rollout.logp.push(p[a.index()].max(1e-12).ln());
+                let sampled = choose(&p, ActionSelection::Sample, &mut self.rng);
+                // Behaviour cloning stores the expert's label; the executed action is the
+                // expert's with probability `expert_share`, else the policy's sample.
+                *a = if bc && self.rng.random::<f32>() < expert_share {
+                    labels[i]
+                } else {
+                    sampled
+                };
+                let stored = if bc { labels[i] } else { *a };
+                self.rollout.actions.push(stored.index() as i64);
+                self.rollout.logp.push(p[stored.index()].max(1e-12).ln());
             }
             self.rollout.values.extend_from_slice(&out.values);
             let t_env = Instant::now();

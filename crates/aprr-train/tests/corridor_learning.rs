@@ -146,3 +146,25 @@ fn behaviour_cloning_learns_the_expert_then_hands_over_to_ppo() {
     assert!(ms[39].success_rate == 1.0);
     assert!(ms[40].success_rate > 0.9, "{}", ms[40].success_rate);
 }
+
+#[test]
+fn dagger_learns_on_the_policys_own_states_then_hands_over_to_ppo() {
+    let _serial = serial();
+    let config = TrainConfig {
+        bc_env_steps: 8 * 32 * 40,
+        bc_expert_share_end: 0.0,
+        total_env_steps: 8 * 32 * 41,
+        ..config()
+    };
+    let mut t = Trainer::new(config, envs()).unwrap();
+    let ms = run(&mut t, 41);
+    assert!(ms[..40].iter().all(|m| m.phase == "bc"));
+    // The first update is the expert's alone; later the policy's own samples drive too, and
+    // its early mistakes (a STOP before the end) show in the success rate.
+    assert_eq!(ms[0].success_rate, 1.0);
+    let success: Vec<f32> = ms.iter().map(|m| m.success_rate).collect();
+    assert!(ms[..40].iter().any(|m| m.success_rate < 1.0), "{success:?}");
+    // By the end the policy drives almost alone, and still succeeds.
+    assert!(ms[39].bc_accuracy > 0.95, "{}", ms[39].bc_accuracy);
+    assert!(ms[40].success_rate > 0.9, "{success:?}");
+}

@@ -27,6 +27,26 @@ fn the_behaviour_cloning_variant_differs_only_in_bc_env_steps() {
 }
 
 #[test]
+fn the_dagger_variant_differs_only_in_its_cloning_and_budget() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/rl_star_dagger.toml");
+    let c = TrainConfig::from_toml_file(&path).unwrap();
+    assert_eq!(
+        (c.bc_env_steps, c.bc_expert_share_end, c.total_env_steps),
+        (1_000_000, 0.0, 1_500_000)
+    );
+    let d = TrainConfig::default();
+    assert_eq!(
+        TrainConfig {
+            bc_env_steps: d.bc_env_steps,
+            bc_expert_share_end: d.bc_expert_share_end,
+            total_env_steps: d.total_env_steps,
+            ..c
+        },
+        d
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -36,6 +56,7 @@ fn bad_configs_name_the_field() {
         ("[task]\nperception = \"magic\"\n", "task.perception"),
         ("learning_rate = 1.0\n", "unknown field"),
         ("gamma = 1.5\n", "gamma"),
+        ("bc_expert_share_end = 2.0\n", "bc_expert_share_end"),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {
         let p = dir.join(format!("c{i}.toml"));

@@ -52,7 +52,9 @@ pub struct RuleConfig {
     /// of a plan that hugs furniture cannot be driven.
     pub reach_tolerance_m: f32,
     /// Within this distance of the object, a collision while approaching it ends the approach:
-    /// the robot is against the furniture the object rests on, metres (1.0).
+    /// the robot is against the furniture the object rests on, metres (0.85: viewpoints lie
+    /// within 1.0 m of the object, and a robot blocked farther out than this usually stands just
+    /// outside them, so it replans around the collision instead; FBE keeps 1.0).
     pub blocked_near_object_m: f32,
     /// Steps over which the agent must have moved `stuck_distance_m` (20).
     pub stuck_window: usize,
@@ -82,7 +84,7 @@ impl Default for RuleConfig {
             receptacle_radius_m: 0.8,
             stop_facing_deg: 20.0,
             reach_tolerance_m: 0.35,
-            blocked_near_object_m: 1.0,
+            blocked_near_object_m: 0.85,
             stuck_window: 20,
             stuck_distance_m: 0.3,
             loop_visits: 24,
@@ -107,12 +109,14 @@ impl RuleConfig {
     }
 
     /// The FBE baseline: nearest frontier until the target is seen on a start receptacle, then
-    /// to it and stop; no panorama, no receptacle visits, no blacklist.
+    /// to it and stop; no panorama, no receptacle visits, no blacklist, and its approach ends at
+    /// the first collision within 1 m of the object.
     pub fn fbe() -> Self {
         Self {
             panorama_turns: 0,
             visit_receptacles: false,
             blacklist_failing_goals: false,
+            blocked_near_object_m: 1.0,
             ..Self::default()
         }
     }

@@ -12,11 +12,13 @@ fn the_shipped_config_holds_the_defaults() {
     let fbe = RuleConfig::fbe();
     assert_eq!(fbe.panorama_turns, 0);
     assert!(!fbe.visit_receptacles && !fbe.blacklist_failing_goals);
+    assert_eq!(fbe.blocked_near_object_m, 1.0);
     assert_eq!(
         RuleConfig {
             panorama_turns: 12,
             visit_receptacles: true,
             blacklist_failing_goals: true,
+            blocked_near_object_m: 0.85,
             ..fbe
         },
         RuleConfig::default()

@@ -47,6 +47,24 @@ fn the_dagger_variant_differs_only_in_its_cloning_and_budget() {
 }
 
 #[test]
+fn the_map_variant_differs_from_dagger_only_in_its_map_branch_and_budget() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let m = TrainConfig::from_toml_file(&dir.join("rl_star_map_dagger.toml")).unwrap();
+    let d = TrainConfig::from_toml_file(&dir.join("rl_star_dagger.toml")).unwrap();
+    assert_eq!((m.net.map_size, m.total_env_steps), (32, 3_000_000));
+    let mut net = m.net.clone();
+    net.map_size = d.net.map_size;
+    assert_eq!(
+        TrainConfig {
+            net,
+            total_env_steps: d.total_env_steps,
+            ..m
+        },
+        d
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -116,6 +116,14 @@ impl ObsBatch {
     }
 }
 
+thread_local! {
+    /// Valid depth returns per output cell, reused between calls (encoding allocates nothing
+    /// once warmed up on a thread).
+    static COUNTS: std::cell::RefCell<Vec<u16>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// One channel's map crop, reused between calls.
+    static CROP: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Encodes `percept` (and the previous action, and the agent's map when the map branch is on)
 /// into `slot`. The depth is block-averaged over valid returns, the masks are block fractions.
 pub fn encode(
@@ -133,21 +141,24 @@ pub fn encode(
     let image = slot.image;
     image.fill(0.0);
     let (depth, masks) = image.split_at_mut(plane);
-    let mut counts = vec![0u16; plane];
     let cell = |r: usize, c: usize| (r * oh / h) * ow + c * ow / w;
-    for r in 0..h {
-        for c in 0..w {
-            let d = obs.depth.data[r * w + c];
-            if d > 0.0 {
-                let k = cell(r, c);
-                depth[k] += (d / config.max_depth_m).min(1.0);
-                counts[k] += 1;
+    COUNTS.with_borrow_mut(|counts| {
+        counts.clear();
+        counts.resize(plane, 0);
+        for r in 0..h {
+            for c in 0..w {
+                let d = obs.depth.data[r * w + c];
+                if d > 0.0 {
+                    let k = cell(r, c);
+                    depth[k] += (d / config.max_depth_m).min(1.0);
+                    counts[k] += 1;
+                }
             }
         }
-    }
-    for (d, &n) in depth.iter_mut().zip(&counts) {
-        *d = if n > 0 { *d / n as f32 } else { 1.0 };
-    }
+        for (d, &n) in depth.iter_mut().zip(counts.iter()) {
+            *d = if n > 0 { *d / n as f32 } else { 1.0 };
+        }
+    });
     let per_cell = (h as f32 / oh as f32) * (w as f32 / ow as f32);
     for det in &percept.detections.items {
         let channel = match vocabulary.role(det.category) {
@@ -178,7 +189,6 @@ pub fn encode(
 /// The agent-centred map crop, block-averaged by `map_factor`: `[4, M, M]`.
 fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
     let side = config.map_size * config.map_factor;
-    let mut crop = Vec::new();
     let plane = config.map_size * config.map_size;
     let channels = [
         Channel::Obstacle,
@@ -188,15 +198,17 @@ fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
     ];
     debug_assert_eq!(channels.len(), MAP_CHANNELS);
     let norm = 1.0 / (config.map_factor * config.map_factor) as f32;
-    for (k, ch) in channels.into_iter().enumerate() {
-        map.local_crop_into(ch, side, &mut crop);
-        let o = &mut out[k * plane..(k + 1) * plane];
-        o.fill(0.0);
-        for r in 0..side {
-            for c in 0..side {
-                o[(r / config.map_factor) * config.map_size + c / config.map_factor] +=
-                    crop[r * side + c] * norm;
+    CROP.with_borrow_mut(|crop| {
+        for (k, ch) in channels.into_iter().enumerate() {
+            map.local_crop_into(ch, side, crop);
+            let o = &mut out[k * plane..(k + 1) * plane];
+            o.fill(0.0);
+            for r in 0..side {
+                for c in 0..side {
+                    o[(r / config.map_factor) * config.map_size + c / config.map_factor] +=
+                        crop[r * side + c] * norm;
+                }
             }
         }
-    }
+    });
 }

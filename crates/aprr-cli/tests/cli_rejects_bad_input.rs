@@ -192,3 +192,25 @@ fn eval_writes_the_documented_files_and_table_reads_them() {
     assert!(ok && table.matches("| FBE | gt |").count() == 2, "{table}");
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn missing_rl_checkpoint() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-rl-{}", std::process::id()));
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rl",
+        "--checkpoint",
+        "/no/model.safetensors",
+        "--split",
+        "val",
+        "--episodes",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && text.contains("/no/model.safetensors") && text.contains("--checkpoint"),
+        "{text}"
+    );
+}

@@ -58,6 +58,13 @@ fn agent_name(kind: AgentKind) -> &'static str {
 fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     let rule = match config.agent {
         AgentKind::Rl => {
+            if !config.checkpoint.exists() {
+                return Err(EvalError::Invalid(format!(
+                    "{}: no such RL checkpoint (no trained RL* is shipped yet: pass --checkpoint \
+                     PATH, e.g. the model.safetensors that `aprr train` writes)",
+                    config.checkpoint.display()
+                )));
+            }
             let agent = RlAgent::from_checkpoint(&config.checkpoint, ActionSelection::Sample)
                 .map_err(|e| EvalError::Invalid(e.to_string()))?;
             return Ok(Box::new(agent));

@@ -20,6 +20,10 @@ pub struct Args {
     /// The RL agent's checkpoint (safetensors), for `--agent rl`.
     #[arg(long, default_value = "models/rl_star.safetensors")]
     checkpoint: PathBuf,
+    /// How RL* picks actions: `sample` (habitat-baselines), `greedy`, or `stop-when-likely`
+    /// (STOP only when most probable, moves sampled).
+    #[arg(long, default_value = "sample")]
+    rl_actions: String,
     /// Perception: `gt`, `sim-detector` or `onnx`.
     #[arg(long, default_value = "gt")]
     perception: String,
@@ -103,6 +107,7 @@ pub fn run(a: Args) -> Result<()> {
             None => RuleConfig::default(),
         },
         checkpoint: a.checkpoint.clone(),
+        rl_actions: a.rl_actions.parse().map_err(anyhow::Error::msg)?,
         perception: PerceptionConfig {
             mode,
             sim_detector: detector,

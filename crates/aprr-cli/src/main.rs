@@ -37,7 +37,7 @@ enum Command {
     /// The semantic map, frontier and plan after N steps of a scripted walk.
     RenderMap(cmd_render_map::Args),
     /// Evaluate an agent with a perception mode on a split.
-    Eval(cmd_eval::Args),
+    Eval(Box<cmd_eval::Args>),
     /// One markdown table of several evaluation runs.
     Table(cmd_table::Args),
     /// Speed benchmarks.
@@ -54,7 +54,7 @@ fn main() -> Result<()> {
         Command::Episodes(a) => cmd_episodes::run(a),
         Command::Render(a) => cmd_render::run(a),
         Command::RenderMap(a) => cmd_render_map::run(a),
-        Command::Eval(a) => cmd_eval::run(a),
+        Command::Eval(a) => cmd_eval::run(*a),
         Command::Table(a) => cmd_table::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),

@@ -214,3 +214,23 @@ fn missing_rl_checkpoint() {
         "{text}"
     );
 }
+
+#[test]
+fn unknown_rl_action_selection() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-rl-sel-{}", std::process::id()));
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rl",
+        "--rl-actions",
+        "argmax",
+        "--episodes",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && text.contains("argmax") && text.contains("stop-when-likely"),
+        "{text}"
+    );
+}

@@ -32,6 +32,8 @@ pub struct EvalConfig {
     pub rule: RuleConfig,
     /// The RL agent's checkpoint (for `AgentKind::Rl`; default `models/rl_star.safetensors`).
     pub checkpoint: PathBuf,
+    /// How the RL agent picks its action from the policy's distribution.
+    pub rl_actions: ActionSelection,
     /// Perception.
     pub perception: PerceptionConfig,
     /// The simulator (its `episode.max_steps` is the step limit, 800 by default).
@@ -65,7 +67,7 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
                     config.checkpoint.display()
                 )));
             }
-            let agent = RlAgent::from_checkpoint(&config.checkpoint, ActionSelection::Sample)
+            let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
                 .map_err(|e| EvalError::Invalid(e.to_string()))?;
             return Ok(Box::new(agent));
         }

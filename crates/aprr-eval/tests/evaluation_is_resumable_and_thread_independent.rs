@@ -14,6 +14,7 @@ fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
         agent: AgentKind::Rule,
         rule: RuleConfig::default(),
         checkpoint: PathBuf::from("models/rl_star.safetensors"),
+        rl_actions: aprr_policy::ActionSelection::Sample,
         perception: PerceptionConfig {
             mode,
             sim_detector: SimDetectorConfig::default(),

@@ -205,6 +205,20 @@ impl ActorCritic {
         t: usize,
         device: &Device,
     ) -> ActorCriticOutput {
+        self.heads(self.sequence_hidden(config, obs, state, keep, t, device))
+    }
+
+    /// As [`sequence`](Self::sequence), the LSTM's hidden states `[t * n, hidden]` before the
+    /// heads (time-major).
+    pub fn sequence_hidden(
+        &self,
+        config: &NetConfig,
+        obs: &ObsBatch,
+        state: LstmState,
+        keep: &[f32],
+        t: usize,
+        device: &Device,
+    ) -> Tensor<2> {
         let n = obs.n / t;
         let x = self.features(config, obs, device);
         let keep = float_tensor(keep, [t * n, 1], device);
@@ -216,7 +230,7 @@ impl ActorCritic {
             state = self.lstm_step(xs, state.masked(ks));
             hs.push(state.h.clone());
         }
-        self.heads(Tensor::cat(hs, 0))
+        Tensor::cat(hs, 0)
     }
 }
 

@@ -17,7 +17,7 @@ use std::path::Path;
 
 /// How the agent turns the policy's distribution into an action.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum ActionSelection {
     /// Sample from the distribution (habitat-baselines' evaluation), with a stream seeded by the
     /// episode's goal, so results do not depend on which worker ran the episode.
@@ -25,6 +25,25 @@ pub enum ActionSelection {
     Sample,
     /// The most probable action.
     Greedy,
+    /// STOP when it is the most probable action, otherwise a move sampled from the moves'
+    /// renormalised probabilities (ours): a small STOP probability, which sampling would take
+    /// sooner or later on every long episode, never ends one.
+    StopWhenLikely,
+}
+
+impl std::str::FromStr for ActionSelection {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "sample" => Ok(Self::Sample),
+            "greedy" => Ok(Self::Greedy),
+            "stop-when-likely" => Ok(Self::StopWhenLikely),
+            _ => Err(format!(
+                "unknown action selection `{s}`, expected `sample`, `greedy` or `stop-when-likely`"
+            )),
+        }
+    }
 }
 
 /// The RL agent.
@@ -141,16 +160,25 @@ impl Agent for RlAgent {
 
 /// An action from probabilities `p` (order of [`Action::ALL`]).
 pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng) -> Action {
+    let greedy = (0..ACTIONS)
+        .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
+        .unwrap_or(0);
+    let stop = Action::Stop.index();
     let i = match selection {
-        ActionSelection::Greedy => (0..ACTIONS)
-            .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
-            .unwrap_or(0),
+        ActionSelection::Greedy => greedy,
         ActionSelection::Sample => sample_index(p, rng.random::<f32>()),
+        ActionSelection::StopWhenLikely if greedy == stop => stop,
+        ActionSelection::StopWhenLikely => {
+            let mut moves = *p;
+            moves[stop] = 0.0;
+            sample_index(&moves, rng.random::<f32>())
+        }
     };
     Action::from_index(i).unwrap_or(Action::Stop)
 }
 
-/// The index whose cumulative probability first exceeds `u` in [0, 1).
+/// The index whose cumulative probability first exceeds `u` in [0, 1) (rounding short of `u`
+/// gives the last index of positive probability).
 pub fn sample_index(p: &[f32], u: f32) -> usize {
     let total: f32 = p.iter().sum();
     let mut acc = 0.0;
@@ -160,5 +188,49 @@ pub fn sample_index(p: &[f32], u: f32) -> usize {
             return i;
         }
     }
-    p.len() - 1
+    p.iter().rposition(|&q| q > 0.0).unwrap_or(p.len() - 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stop_when_likely_stops_only_when_stop_is_most_probable() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let unlikely = [0.3, 0.4, 0.2, 0.1];
+        let mut counts = [0usize; ACTIONS];
+        for _ in 0..3000 {
+            let a = choose(&unlikely, ActionSelection::StopWhenLikely, &mut rng);
+            counts[a.index()] += 1;
+        }
+        assert_eq!(counts[Action::Stop.index()], 0);
+        // The moves keep their relative odds 4 : 2 : 1.
+        let f = counts[Action::MoveForward.index()] as f32 / 3000.0;
+        assert!((f - 4.0 / 7.0).abs() < 0.04, "forward share {f}");
+        let likely = [0.5, 0.3, 0.1, 0.1];
+        assert_eq!(
+            choose(&likely, ActionSelection::StopWhenLikely, &mut rng),
+            Action::Stop
+        );
+        let sampled = (0..3000)
+            .filter(|_| choose(&unlikely, ActionSelection::Sample, &mut rng) == Action::Stop)
+            .count();
+        assert!((sampled as f32 / 3000.0 - 0.3).abs() < 0.04);
+    }
+
+    #[test]
+    fn selections_parse_by_name() {
+        assert_eq!("greedy".parse(), Ok(ActionSelection::Greedy));
+        assert_eq!(
+            "stop-when-likely".parse(),
+            Ok(ActionSelection::StopWhenLikely)
+        );
+        assert!(
+            "argmax"
+                .parse::<ActionSelection>()
+                .unwrap_err()
+                .contains("sample")
+        );
+    }
 }

@@ -92,20 +92,30 @@ pub fn ppo_loss(
     }
 }
 
-/// The behaviour-cloning loss of new `logits [b, 4]`: cross-entropy to the expert's `actions`.
-/// Returns (loss, its value, accuracy of the most probable action). The critic is left out: its
-/// large early value errors would dominate the global gradient norm and drown the imitation
-/// signal (it learns from scratch once PPO starts).
-pub fn bc_loss(logits: Tensor<2>, actions: &[i64]) -> (Tensor<1>, f32, f32) {
+/// The behaviour-cloning loss of new `logits [b, 4]`: cross-entropy to the expert's `actions`,
+/// each sample weighted by `weights [b]` (normalised by their sum). Returns (loss, its value,
+/// accuracy of the most probable action, unweighted).
+pub fn bc_loss(logits: Tensor<2>, actions: &[i64], weights: &[f32]) -> (Tensor<1>, f32, f32) {
     let device = logits.device();
     let b = actions.len();
     let logp_all = log_softmax(logits, 1);
     let a = int_tensor(actions, [b, 1], &device);
-    let ce = logp_all.clone().gather(1, a.clone()).mean().neg();
+    let total: f32 = weights.iter().sum();
+    let w: Vec<f32> = weights.iter().map(|x| x / total).collect();
+    let picked = logp_all.clone().gather(1, a.clone()).flatten::<1>(0, 1);
+    let ce = (picked * float_tensor(&w, [b], &device)).sum().neg();
     let best = logp_all.detach().argmax(1);
     let accuracy = best.equal(a).float().mean();
     let value = scalar(ce.clone());
     (ce, value, scalar(accuracy))
+}
+
+/// The critic's loss during behaviour cloning: `0.5 * mean((values - returns)^2)` of
+/// `values [b]` against the executed actions' `returns [b]`.
+pub fn value_regression(values: Tensor<1>, returns: &[f32]) -> Tensor<1> {
+    let device = values.device();
+    let r = float_tensor(returns, [returns.len()], &device);
+    (values - r).square().mean() * 0.5
 }
 
 /// Normalises advantages to zero mean and unit standard deviation (CleanRL's `norm_adv`).
@@ -191,14 +201,29 @@ mod tests {
     fn behaviour_cloning_loss_by_hand() {
         // Uniform logits: cross-entropy ln 4 whatever the actions.
         let device = Device::flex();
-        let (_, ce, _) = bc_loss(Tensor::<2>::zeros([2, 4], &device), &[0, 2]);
+        let (_, ce, _) = bc_loss(Tensor::<2>::zeros([2, 4], &device), &[0, 2], &[1.0, 1.0]);
         assert!((ce - 4f32.ln()).abs() < 1e-5);
         // Confident logits on the right actions: accuracy 1, cross-entropy near 0.
         let logits = float_tensor(&[9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.0, 0.0], [2, 4], &device);
-        let (_, ce, acc) = bc_loss(logits.clone(), &[0, 2]);
+        let (_, ce, acc) = bc_loss(logits.clone(), &[0, 2], &[1.0, 1.0]);
         assert!(ce < 1e-3 && acc == 1.0, "{ce} {acc}");
-        let (_, _, acc) = bc_loss(logits, &[0, 1]);
+        let (_, _, acc) = bc_loss(logits.clone(), &[0, 1], &[1.0, 1.0]);
         assert_eq!(acc, 0.5);
+        // Sample 1 (label 1: logp = 0 - ln(e^9 + 3) = -(9 + ln(1 + 3e^-9))) weighted 3:1 over
+        // sample 0 (right, logp ~ 0): ce = 0.75 * (9.0000004) + 0.25 * ~0.
+        let (_, ce, _) = bc_loss(logits, &[0, 1], &[1.0, 3.0]);
+        let l0 = (1.0f32 + 3.0 * (-9.0f32).exp()).ln();
+        let l1 = 9.0 + l0;
+        assert!((ce - (0.25 * l0 + 0.75 * l1)).abs() < 1e-4, "{ce}");
+    }
+
+    #[test]
+    fn value_regression_by_hand() {
+        let device = Device::flex();
+        let v = float_tensor(&[1.0, 3.0], [2], &device);
+        // 0.5 * mean((1-0)^2, (3-1)^2) = 0.5 * 2.5
+        let l = value_regression(v, &[0.0, 1.0]).into_scalar::<f32>();
+        assert!((l - 1.25).abs() < 1e-6);
     }
 
     #[test]

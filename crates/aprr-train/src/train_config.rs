@@ -54,6 +54,20 @@ pub struct TrainConfig {
     /// rest while the expert still labels every step (DAgger, Ross et al. 2011). 1 = plain
     /// behaviour cloning, the expert drives throughout.
     pub bc_expert_share_end: f32,
+    /// Behaviour cloning: weight of the steps whose image shows the target object (the approach
+    /// and the STOP decision, a small share of the steps) relative to the others (1 = plain
+    /// cross-entropy).
+    pub bc_visible_weight: f32,
+    /// Behaviour cloning: extra weight of the expert's STOP labels (one per episode), multiplied
+    /// with the visibility weight (1 = none).
+    pub bc_stop_weight: f32,
+    /// Behaviour cloning: coefficient of the critic's value loss on the executed actions'
+    /// returns, so the critic is warm when PPO starts (0 = the critic starts with PPO).
+    pub bc_value_coef: f32,
+    /// Weights (a `model.safetensors` or checkpoint written by `aprr train`, same `[net]`) to
+    /// start from instead of the seed's initialisation; `""` = none. Counters, optimizer and
+    /// schedules start fresh.
+    pub init_weights: String,
     /// The network.
     pub net: NetConfig,
     /// The task.
@@ -110,6 +124,10 @@ impl Default for TrainConfig {
             checkpoint_every: 10,
             bc_env_steps: 0,
             bc_expert_share_end: 1.0,
+            bc_visible_weight: 1.0,
+            bc_stop_weight: 1.0,
+            bc_value_coef: 0.0,
+            init_weights: String::new(),
             net: NetConfig::default(),
             task: TaskConfig::default(),
         }
@@ -164,6 +182,21 @@ impl TrainConfig {
             return bad(
                 "bc_expert_share_end",
                 format!("{}, expected a share in [0, 1]", self.bc_expert_share_end),
+            );
+        }
+        let weights = [
+            ("bc_visible_weight", self.bc_visible_weight),
+            ("bc_stop_weight", self.bc_stop_weight),
+        ];
+        for (field, w) in weights {
+            if !(w.is_finite() && w > 0.0) {
+                return bad(field, format!("{w}, expected a weight > 0"));
+            }
+        }
+        if !(self.bc_value_coef.is_finite() && self.bc_value_coef >= 0.0) {
+            return bad(
+                "bc_value_coef",
+                format!("{}, expected >= 0", self.bc_value_coef),
             );
         }
         if self.checkpoint_every == 0 {

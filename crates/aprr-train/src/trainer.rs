@@ -6,7 +6,9 @@
 use crate::error::TrainResult;
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
-use crate::ppo_loss::{LossCoefficients, LossTargets, bc_loss, normalize_advantages, ppo_loss};
+use crate::ppo_loss::{
+    LossCoefficients, LossTargets, bc_loss, normalize_advantages, ppo_loss, value_regression,
+};
 use crate::rollout::{Rollout, explained_variance, gather};
 use crate::train_config::TrainConfig;
 use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
@@ -129,7 +131,8 @@ impl<E: VecEnv> Trainer<E> {
         let optimizer = AdamConfig::new().with_epsilon(config.adam_eps).init();
         let n = envs.num_envs();
         let inference = Device::flex();
-        Ok(Self {
+        let init = config.init_weights.clone();
+        let mut trainer = Self {
             rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7070_0000),
             state: PolicyState::zeros(n, config.net.hidden, &inference),
             keep: vec![0.0; n],
@@ -146,7 +149,11 @@ impl<E: VecEnv> Trainer<E> {
             wall_s: 0.0,
             window: VecDeque::new(),
             rollout: Rollout::default(),
-        })
+        };
+        if !init.is_empty() {
+            trainer.load_weights(std::path::Path::new(&init))?;
+        }
+        Ok(trainer)
     }
 
     /// Starts from the weights of the checkpoint at `path` (its network config must be this
@@ -207,7 +214,7 @@ impl<E: VecEnv> Trainer<E> {
         let t_learn = Instant::now();
         let (advantages, returns) = self.advantages(&policy)?;
         let losses = if bc {
-            self.bc_epochs()
+            self.bc_epochs(&returns)
         } else {
             self.ppo_epochs(&advantages, &returns)
         };
@@ -352,16 +359,52 @@ impl<E: VecEnv> Trainer<E> {
         self.epochs(|t, envs| t.minibatch(envs, advantages, returns, &coefficients))
     }
 
-    /// Behaviour-cloning passes, with PPO's epochs and minibatches. Returns the means of
-    /// [cross-entropy, 0, 0, 0, accuracy, grad norm].
-    fn bc_epochs(&mut self) -> [f32; 6] {
+    /// Behaviour-cloning passes, with PPO's epochs and minibatches: weighted cross-entropy to the
+    /// expert's labels, plus (when `bc_value_coef` > 0) the critic head's regression on
+    /// `returns` from the detached hidden state, so the value loss shapes only the critic head
+    /// and never the trunk the actor imitates with. Returns the means of
+    /// [cross-entropy, value loss, 0, 0, accuracy, grad norm].
+    fn bc_epochs(&mut self, returns: &[f32]) -> [f32; 6] {
+        let weights = self.bc_weights();
+        let value_coef = self.config.bc_value_coef;
         self.epochs(|t, envs| {
-            let (out, index) = t.forward_sequences(envs);
+            let (hidden, index) = t.hidden_sequences(envs);
+            let logits = t.model.heads(hidden.clone()).logits;
             let actions = gather(&t.rollout.actions, &index);
-            let (total, ce, acc) = bc_loss(out.logits, &actions);
+            let (ce_loss, ce, acc) = bc_loss(logits, &actions, &gather(&weights, &index));
+            let (total, value) = if value_coef > 0.0 {
+                let values = t.model.heads(hidden.detach()).values;
+                let v = value_regression(values, &gather(returns, &index));
+                let value = v.clone().into_scalar::<f32>();
+                (ce_loss + v * value_coef, value)
+            } else {
+                (ce_loss, 0.0)
+            };
             let norm = t.gradient_step(total);
-            [ce, 0.0, 0.0, 0.0, acc, norm]
+            [ce, value, 0.0, 0.0, acc, norm]
         })
+    }
+
+    /// Per rollout sample, its behaviour-cloning weight: `bc_visible_weight` where the image's
+    /// target-object channel is not empty, times `bc_stop_weight` where the label is STOP.
+    fn bc_weights(&self) -> Vec<f32> {
+        let c = &self.config;
+        let plane = c.net.image_height * c.net.image_width;
+        let image_len = c.net.image_len();
+        let stop = Action::Stop.index() as i64;
+        (0..self.rollout.actions.len())
+            .map(|k| {
+                let object =
+                    &self.rollout.obs.image[k * image_len + plane..k * image_len + 2 * plane];
+                let visible = object.iter().any(|&v| v > 0.0);
+                let w = if visible { c.bc_visible_weight } else { 1.0 };
+                w * if self.rollout.actions[k] == stop {
+                    c.bc_stop_weight
+                } else {
+                    1.0
+                }
+            })
+            .collect()
     }
 
     /// Runs `step` on each minibatch of environments (`minibatches` per epoch, reshuffled every
@@ -386,6 +429,13 @@ impl<E: VecEnv> Trainer<E> {
     /// The network re-run over the whole rollout of `envs` from the rollout's initial state.
     /// Returns the outputs and the rollout indices they correspond to (time-major over `envs`).
     fn forward_sequences(&self, envs: &[usize]) -> (aprr_policy::ActorCriticOutput, Vec<usize>) {
+        let (hidden, index) = self.hidden_sequences(envs);
+        (self.model.heads(hidden), index)
+    }
+
+    /// The LSTM's hidden states `[T * |envs|, hidden]` over the rollout of `envs` (time-major),
+    /// from the rollout's initial state, and the rollout indices they correspond to.
+    fn hidden_sequences(&self, envs: &[usize]) -> (Tensor<2>, Vec<usize>) {
         let net = &self.config.net;
         let (obs, index) = self.rollout.subset(net, envs);
         let rows = |v: &[f32]| -> Vec<f32> {
@@ -399,10 +449,10 @@ impl<E: VecEnv> Trainer<E> {
             c: float_tensor(&rows(&self.rollout.c0), [m, net.hidden], &self.device),
         };
         let keep = gather(&self.rollout.keep, &index);
-        let out = self
-            .model
-            .sequence(net, &obs, state, &keep, self.rollout.steps, &self.device);
-        (out, index)
+        let hidden =
+            self.model
+                .sequence_hidden(net, &obs, state, &keep, self.rollout.steps, &self.device);
+        (hidden, index)
     }
 
     /// Back-propagates `loss`, clips the global norm, takes an Adam step. Returns the norm.

@@ -168,3 +168,56 @@ fn dagger_learns_on_the_policys_own_states_then_hands_over_to_ppo() {
     assert!(ms[39].bc_accuracy > 0.95, "{}", ms[39].bc_accuracy);
     assert!(ms[40].success_rate > 0.9, "{success:?}");
 }
+
+#[test]
+fn init_weights_start_a_run_from_saved_weights_and_a_missing_file_is_named() {
+    let _serial = serial();
+    let dir = std::env::temp_dir().join(format!("aprr_init_weights_{}", std::process::id()));
+    let mut t = Trainer::new(config(), envs()).unwrap();
+    run(&mut t, 3);
+    save_train_checkpoint(&t, &dir).unwrap();
+    let weights = dir.join("model.safetensors");
+    let started = TrainConfig {
+        seed: 99,
+        init_weights: weights.display().to_string(),
+        ..config()
+    };
+    let u = Trainer::new(started, envs()).unwrap();
+    let params = |t: &Trainer<CorridorEnvs>| aprr_policy::Policy::new(t.model(), config().net);
+    // Same weights: the same outputs on the same observations.
+    let obs = aprr_policy::ObsBatch::zeros(&config().net, 2);
+    let step = |p: aprr_policy::Policy| {
+        let mut s = p.initial_state(2);
+        p.step(&obs, &mut s, &[0.0, 0.0]).unwrap().probs
+    };
+    assert_eq!(step(params(&t)), step(params(&u)));
+    assert_eq!(u.updates(), 0);
+    let missing = TrainConfig {
+        init_weights: dir.join("nope.safetensors").display().to_string(),
+        ..config()
+    };
+    let e = Trainer::new(missing, envs()).err().unwrap().to_string();
+    assert!(e.contains("nope.safetensors"), "{e}");
+}
+
+#[test]
+fn cloning_with_the_critic_on_trains_the_critic_without_hurting_the_imitation() {
+    let _serial = serial();
+    let config = TrainConfig {
+        bc_env_steps: 8 * 32 * 40,
+        total_env_steps: 8 * 32 * 40,
+        bc_value_coef: 0.5,
+        ..config()
+    };
+    let mut t = Trainer::new(config, envs()).unwrap();
+    let ms = run(&mut t, 40);
+    // The imitation is as good as without the critic (the value loss reaches only its head).
+    let acc: Vec<f32> = ms.iter().map(|m| m.bc_accuracy).collect();
+    assert!(ms[39].bc_accuracy > 0.95, "{acc:?}");
+    // The critic moves toward the returns (about +10 a success): its loss falls several-fold.
+    let value: Vec<f32> = ms.iter().map(|m| m.value_loss).collect();
+    assert!(
+        ms[0].value_loss > 20.0 && ms[39].value_loss < ms[0].value_loss / 4.0,
+        "{value:?}"
+    );
+}

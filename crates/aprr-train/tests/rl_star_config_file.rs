@@ -65,6 +65,34 @@ fn the_map_variant_differs_from_dagger_only_in_its_map_branch_and_budget() {
 }
 
 #[test]
+fn the_focused_variant_differs_from_dagger_only_in_its_weights_start_and_budget() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let f = TrainConfig::from_toml_file(&dir.join("rl_star_focus.toml")).unwrap();
+    let d = TrainConfig::from_toml_file(&dir.join("rl_star_dagger.toml")).unwrap();
+    assert_eq!(
+        (f.bc_visible_weight, f.bc_stop_weight, f.bc_value_coef),
+        (3.0, 2.0, 0.5)
+    );
+    assert_eq!((f.bc_env_steps, f.total_env_steps), (500_000, 800_000));
+    assert_eq!(
+        f.init_weights,
+        "models/runs/rl_star_dagger/model.safetensors"
+    );
+    assert_eq!(
+        TrainConfig {
+            bc_visible_weight: d.bc_visible_weight,
+            bc_stop_weight: d.bc_stop_weight,
+            bc_value_coef: d.bc_value_coef,
+            init_weights: d.init_weights.clone(),
+            bc_env_steps: d.bc_env_steps,
+            total_env_steps: d.total_env_steps,
+            ..f
+        },
+        d
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -75,6 +103,8 @@ fn bad_configs_name_the_field() {
         ("learning_rate = 1.0\n", "unknown field"),
         ("gamma = 1.5\n", "gamma"),
         ("bc_expert_share_end = 2.0\n", "bc_expert_share_end"),
+        ("bc_visible_weight = 0.0\n", "bc_visible_weight"),
+        ("bc_value_coef = -1.0\n", "bc_value_coef"),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {
         let p = dir.join(format!("c{i}.toml"));

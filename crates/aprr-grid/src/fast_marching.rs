@@ -223,11 +223,12 @@ impl FastMarching {
 }
 
 /// The upwind term of one axis at cell `j` (neighbours `step` apart, on the padded grid):
-/// `(u1, alpha, v)` for `alpha (u - v)^2 / h^2`, from the smaller frozen neighbour `u1`; second
-/// order (`alpha = 9/4`, `v = (4 u1 - u2) / 3`) when the cell beyond it is frozen and no larger
-/// (Sethian's scheme). `u1` is `INFINITY` when neither side is frozen.
+/// `(u1, alpha, v, h / sqrt(alpha))` for `alpha (u - v)^2 / h^2`, from the smaller frozen
+/// neighbour `u1`; second order (`alpha = 9/4`, `v = (4 u1 - u2) / 3`) when the cell beyond it is
+/// frozen and no larger (Sethian's scheme). `u1` is `INFINITY` when neither side is frozen.
+/// `h / sqrt(alpha)` is `h` or `h / 1.5`, exactly (sqrt(9/4) = 1.5 in floating point).
 #[inline(always)]
-fn axis_term(known: &[f32], j: usize, step: usize) -> (f32, f32, f32) {
+fn axis_term(known: &[f32], j: usize, step: usize, h: [f32; 2]) -> (f32, f32, f32, f32) {
     debug_assert!(j >= 2 * step && j + 2 * step < known.len());
     // SAFETY: `j` is an open (never blocked) cell of the padded grid, so it lies at least `PAD`
     // = 2 rows and columns inside the border: `j +- 2 * step` is in bounds for `step` 1 or `pc`.
@@ -239,9 +240,9 @@ fn axis_term(known: &[f32], j: usize, step: usize) -> (f32, f32, f32) {
         (r, at(j + 2 * step))
     };
     if u2 <= u1 {
-        (u1, 2.25, (4.0 * u1 - u2) * (1.0 / 3.0))
+        (u1, 2.25, (4.0 * u1 - u2) * (1.0 / 3.0), h[1])
     } else {
-        (u1, 1.0, u1)
+        (u1, 1.0, u1, h[0])
     }
 }
 
@@ -249,9 +250,10 @@ fn axis_term(known: &[f32], j: usize, step: usize) -> (f32, f32, f32) {
 /// from its frozen neighbours (second order where the stencil allows, first order otherwise).
 #[inline(always)]
 fn eikonal_update(known: &[f32], j: usize, pc: usize, h: f32) -> f32 {
-    let x = axis_term(known, j, 1);
-    let y = axis_term(known, j, pc);
-    let one_axis = |(_, a, v): (f32, f32, f32)| v + h / a.sqrt();
+    let steps = [h, h / 1.5];
+    let x = axis_term(known, j, 1, steps);
+    let y = axis_term(known, j, pc, steps);
+    let one_axis = |(_, _, v, s): (f32, f32, f32, f32)| v + s;
     match (x.0.is_finite(), y.0.is_finite()) {
         (true, true) => {
             let a = x.1 + y.1;

@@ -236,7 +236,9 @@ impl Planner {
     }
 
     /// Seeds the passable cells of the goal region at distance 0. Interior goal cells add
-    /// nothing to the region, so only goal cells on the goal set's boundary stamp disks.
+    /// nothing to the region, so only goal cells on the goal set's boundary stamp disks. Works
+    /// from the goal list, not a scan of the window; `is_goal` and `marked` are all-false
+    /// between calls (the cells set here are cleared again before returning).
     fn seed_goals(
         &mut self,
         goal: &GoalSpec<'_>,
@@ -245,50 +247,46 @@ impl Planner {
         to_local: &dyn Fn(usize) -> Option<usize>,
     ) {
         self.seeds.clear();
-        self.marked.clear();
         self.marked.resize(wg.len(), false);
+        self.is_goal.resize(wg.len(), 0);
         let r = (goal.radius_m / g.cell).round() as i64;
-        let mut is_goal = std::mem::take(&mut self.is_goal);
-        is_goal.clear();
-        is_goal.resize(wg.len(), 0);
-        for &k in goal.cells {
-            if let Some(l) = to_local(k) {
-                is_goal[l] = 1;
+        let local = || goal.cells.iter().filter_map(|&k| to_local(k));
+        for l in local() {
+            self.is_goal[l] = 1;
+        }
+        for l in local() {
+            let interior =
+                wg.neighbors4(l).count() == 4 && wg.neighbors4(l).all(|n| self.is_goal[n] == 1);
+            if !(interior && r > 0) {
+                self.stamp_seeds(l, r, wg);
             }
         }
-        for l in 0..wg.len() {
-            if is_goal[l] == 0 {
-                continue;
-            }
-            let interior =
-                wg.neighbors4(l).count() == 4 && wg.neighbors4(l).all(|n| is_goal[n] == 1);
-            if interior && r > 0 {
-                continue;
-            }
-            let (lr, lc) = ((l / wg.cols) as i64, (l % wg.cols) as i64);
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    let (rr, cc) = (lr + dy, lc + dx);
-                    if dx * dx + dy * dy > r * r
-                        || rr < 0
-                        || cc < 0
-                        || rr >= wg.rows as i64
-                        || cc >= wg.cols as i64
-                    {
-                        continue;
-                    }
-                    let m = rr as usize * wg.cols + cc as usize;
-                    if self.passable[m] && !self.marked[m] {
-                        self.marked[m] = true;
-                        self.seeds.push(Seed {
-                            cell: m,
-                            distance: 0.0,
-                        });
-                    }
+        for l in local() {
+            self.is_goal[l] = 0;
+        }
+        for s in &self.seeds {
+            self.marked[s.cell] = false;
+        }
+    }
+
+    /// Seeds the passable, not yet seeded cells of the disk of radius `r` cells around `l`.
+    fn stamp_seeds(&mut self, l: usize, r: i64, wg: &GridGeometry) {
+        let (lr, lc) = ((l / wg.cols) as i64, (l % wg.cols) as i64);
+        for rr in (lr - r).max(0)..=(lr + r).min(wg.rows as i64 - 1) {
+            for cc in (lc - r).max(0)..=(lc + r).min(wg.cols as i64 - 1) {
+                if (rr - lr).pow(2) + (cc - lc).pow(2) > r * r {
+                    continue;
+                }
+                let m = rr as usize * wg.cols + cc as usize;
+                if self.passable[m] && !self.marked[m] {
+                    self.marked[m] = true;
+                    self.seeds.push(Seed {
+                        cell: m,
+                        distance: 0.0,
+                    });
                 }
             }
         }
-        self.is_goal = is_goal;
     }
 
     /// The cell within the step ring around the agent with the smallest distance (ties: lowest index).

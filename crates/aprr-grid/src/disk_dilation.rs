@@ -85,9 +85,7 @@ impl DiskDilation {
             }
         }
     }
-}
 
-impl DiskDilation {
     /// Fills `halves`, `widths` and `plane_of` for a disk of `d` cells.
     fn disk_rows(&mut self, d: usize) {
         self.halves.clear();

@@ -61,6 +61,17 @@ fn obs(depth: DepthImage, gps: [f32; 2], compass: f32) -> Observation {
     }
 }
 
+/// Updates `map` with one frame of `depth` at pose (`gps`, `compass`), without detections.
+fn see(map: &mut SemanticMap, depth: DepthImage, gps: [f32; 2], compass: f32) {
+    map.update(
+        &obs(depth, gps, compass),
+        &Detections::default(),
+        &Vocabulary::for_goal(goal()),
+        None,
+    )
+    .unwrap();
+}
+
 fn map_with(tilt_deg: f32) -> SemanticMap {
     let mut c = MapConfig::default();
     c.camera.tilt_deg = tilt_deg;
@@ -77,13 +88,7 @@ fn cell_x(map: &SemanticMap, k: usize) -> (f32, f32) {
 fn a_wall_at_two_metres_lands_at_two_metres() {
     let mut map = map_with(-30.0);
     let depth = synthetic_depth(-30.0, Some((2.0, (0.0, 2.5))));
-    map.update(
-        &obs(depth, [0.0, 0.0], 0.0),
-        &Detections::default(),
-        &Vocabulary::for_goal(goal()),
-        None,
-    )
-    .unwrap();
+    see(&mut map, depth, [0.0, 0.0], 0.0);
     let cells: Vec<usize> = (0..map.layer(Channel::Obstacle).len())
         .filter(|&k| map.layer(Channel::Obstacle)[k] == 1)
         .collect();
@@ -99,15 +104,8 @@ fn a_wall_at_two_metres_lands_at_two_metres() {
 
 #[test]
 fn the_floor_is_never_obstacle_and_points_above_the_band_are_ignored() {
-    let vocab = Vocabulary::for_goal(goal());
     let mut map = map_with(-30.0);
-    map.update(
-        &obs(synthetic_depth(-30.0, None), [0.0, 0.0], 0.0),
-        &Detections::default(),
-        &vocab,
-        None,
-    )
-    .unwrap();
+    see(&mut map, synthetic_depth(-30.0, None), [0.0, 0.0], 0.0);
     assert_eq!(
         map.layer(Channel::Obstacle)
             .iter()
@@ -125,17 +123,12 @@ fn the_floor_is_never_obstacle_and_points_above_the_band_are_ignored() {
 
     // Level camera, a wall only between 1.5 m and 2.5 m (above camera height + 1 cm).
     let mut map = map_with(0.0);
-    map.update(
-        &obs(
-            synthetic_depth(0.0, Some((2.0, (1.5, 2.5)))),
-            [0.0, 0.0],
-            0.0,
-        ),
-        &Detections::default(),
-        &vocab,
-        None,
-    )
-    .unwrap();
+    see(
+        &mut map,
+        synthetic_depth(0.0, Some((2.0, (1.5, 2.5)))),
+        [0.0, 0.0],
+        0.0,
+    );
     assert_eq!(
         map.layer(Channel::Obstacle)
             .iter()
@@ -145,17 +138,12 @@ fn the_floor_is_never_obstacle_and_points_above_the_band_are_ignored() {
     );
     // The same wall reaching down into the band is seen.
     let mut map = map_with(0.0);
-    map.update(
-        &obs(
-            synthetic_depth(0.0, Some((2.0, (0.0, 2.5)))),
-            [0.0, 0.0],
-            0.0,
-        ),
-        &Detections::default(),
-        &vocab,
-        None,
-    )
-    .unwrap();
+    see(
+        &mut map,
+        synthetic_depth(0.0, Some((2.0, (0.0, 2.5)))),
+        [0.0, 0.0],
+        0.0,
+    );
     assert!(
         map.layer(Channel::Obstacle)
             .iter()
@@ -167,19 +155,12 @@ fn the_floor_is_never_obstacle_and_points_above_the_band_are_ignored() {
 
 #[test]
 fn a_full_turn_explores_all_around() {
-    let vocab = Vocabulary::for_goal(goal());
     let mut map = map_with(-30.0);
     let depth = synthetic_depth(-30.0, None);
     let mut last = 0;
     for k in 0..12 {
         let yaw = k as f32 * 30f32.to_radians();
-        map.update(
-            &obs(depth.clone(), [0.0, 0.0], yaw),
-            &Detections::default(),
-            &vocab,
-            None,
-        )
-        .unwrap();
+        see(&mut map, depth.clone(), [0.0, 0.0], yaw);
         let n = map
             .layer(Channel::Explored)
             .iter()
@@ -208,18 +189,11 @@ fn visit_frequency_and_path_density_on_a_known_trajectory() {
         ..Default::default()
     })
     .unwrap();
-    let vocab = Vocabulary::for_goal(goal());
     let empty = DepthImage::new(H, W);
     // Cell centres along +x: cells 0, 1, 2, 3, then back to 0 (one cell is 5 cm).
     let xs = [0.025, 0.075, 0.125, 0.175, 0.025];
     for &x in &xs {
-        map.update(
-            &obs(empty.clone(), [x, 0.025], 0.0),
-            &Detections::default(),
-            &vocab,
-            None,
-        )
-        .unwrap();
+        see(&mut map, empty.clone(), [x, 0.025], 0.0);
     }
     let g = *map.geometry();
     let at = |dc: usize| g.index(480, 480 + dc);

@@ -376,14 +376,13 @@ fn furnish_room(
             };
             let mut sub = ChaCha8Rng::seed_from_u64(rng.random());
             match it.layout {
-                Layout::Wall => {
-                    if let Some(p) = layout.find_wall_spot(dims.x, dims.y, rng) {
-                        add(scene, c, &p, dims, &mut sub);
-                        layout.occupied.push(p.rect);
-                    }
-                }
-                Layout::Center => {
-                    if let Some(p) = layout.find_center_spot(dims.x, dims.y, rng) {
+                Layout::Wall | Layout::Center => {
+                    let spot = if matches!(it.layout, Layout::Wall) {
+                        layout.find_wall_spot(dims.x, dims.y, rng)
+                    } else {
+                        layout.find_center_spot(dims.x, dims.y, rng)
+                    };
+                    if let Some(p) = spot {
                         add(scene, c, &p, dims, &mut sub);
                         layout.occupied.push(p.rect);
                     }

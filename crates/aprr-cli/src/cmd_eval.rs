@@ -20,8 +20,9 @@ pub struct Args {
     /// The RL agent's checkpoint (safetensors), for `--agent rl`.
     #[arg(long, default_value = "models/rl_star.safetensors")]
     checkpoint: PathBuf,
-    /// How RL* picks actions: `sample` (habitat-baselines), `greedy`, or `stop-when-likely`
-    /// (STOP only when most probable, moves sampled).
+    /// How RL* picks actions: `sample` (habitat-baselines), `greedy`, `stop-when-likely` (STOP
+    /// only when most probable, moves sampled) or `stop-above:P` (STOP when its probability is
+    /// at least P, moves sampled).
     #[arg(long, default_value = "sample")]
     rl_actions: String,
     /// Perception: `gt`, `sim-detector` or `onnx`.

@@ -16,7 +16,7 @@ use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 
 /// How the agent turns the policy's distribution into an action.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ActionSelection {
     /// Sample from the distribution (habitat-baselines' evaluation), with a stream seeded by the
@@ -29,6 +29,9 @@ pub enum ActionSelection {
     /// renormalised probabilities (ours): a small STOP probability, which sampling would take
     /// sooner or later on every long episode, never ends one.
     StopWhenLikely,
+    /// STOP when its probability is at least the given value, otherwise a move sampled as in
+    /// [`StopWhenLikely`](Self::StopWhenLikely) (ours; `stop-above:0.2` on the command line).
+    StopAbove(f32),
 }
 
 impl std::str::FromStr for ActionSelection {
@@ -39,9 +42,13 @@ impl std::str::FromStr for ActionSelection {
             "sample" => Ok(Self::Sample),
             "greedy" => Ok(Self::Greedy),
             "stop-when-likely" => Ok(Self::StopWhenLikely),
-            _ => Err(format!(
-                "unknown action selection `{s}`, expected `sample`, `greedy` or `stop-when-likely`"
-            )),
+            _ => match s.strip_prefix("stop-above:").map(str::parse::<f32>) {
+                Some(Ok(p)) if (0.0..=1.0).contains(&p) => Ok(Self::StopAbove(p)),
+                _ => Err(format!(
+                    "unknown action selection `{s}`, expected `sample`, `greedy`, \
+                     `stop-when-likely` or `stop-above:P` with P in [0, 1]"
+                )),
+            },
         }
     }
 }
@@ -167,14 +174,21 @@ pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng
     let i = match selection {
         ActionSelection::Greedy => greedy,
         ActionSelection::Sample => sample_index(p, rng.random::<f32>()),
-        ActionSelection::StopWhenLikely if greedy == stop => stop,
-        ActionSelection::StopWhenLikely => {
-            let mut moves = *p;
-            moves[stop] = 0.0;
-            sample_index(&moves, rng.random::<f32>())
-        }
+        ActionSelection::StopWhenLikely => stop_or_move(p, greedy == stop, rng),
+        ActionSelection::StopAbove(threshold) => stop_or_move(p, p[stop] >= threshold, rng),
     };
     Action::from_index(i).unwrap_or(Action::Stop)
+}
+
+/// STOP's index when `stops`, else a move sampled from the moves' renormalised probabilities.
+fn stop_or_move(p: &[f32; ACTIONS], stops: bool, rng: &mut impl Rng) -> usize {
+    let stop = Action::Stop.index();
+    if stops {
+        return stop;
+    }
+    let mut moves = *p;
+    moves[stop] = 0.0;
+    sample_index(&moves, rng.random::<f32>())
 }
 
 /// The index whose cumulative probability first exceeds `u` in [0, 1) (rounding short of `u`
@@ -213,6 +227,16 @@ mod tests {
             choose(&likely, ActionSelection::StopWhenLikely, &mut rng),
             Action::Stop
         );
+        let p = [0.3, 0.4, 0.2, 0.1];
+        let above = |t| {
+            choose(
+                &p,
+                ActionSelection::StopAbove(t),
+                &mut ChaCha8Rng::seed_from_u64(2),
+            )
+        };
+        assert_eq!(above(0.3), Action::Stop);
+        assert_ne!(above(0.31), Action::Stop);
         let sampled = (0..3000)
             .filter(|_| choose(&unlikely, ActionSelection::Sample, &mut rng) == Action::Stop)
             .count();

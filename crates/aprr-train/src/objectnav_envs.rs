@@ -43,6 +43,8 @@ struct Slot {
     /// Rule*, run on the same percepts, when behaviour cloning needs an expert.
     expert: Option<RuleAgent>,
     expert_action: Action,
+    /// The expert's label is STOP wherever stopping would succeed (`bc_stop_on_success`).
+    stop_on_success: bool,
 }
 
 /// The training environments.
@@ -111,6 +113,7 @@ impl ObjectNavEnvs {
                     None
                 },
                 expert_action: Action::Stop,
+                stop_on_success: config.bc_stop_on_success,
             });
         }
         slots
@@ -178,6 +181,11 @@ impl Slot {
                 observation: obs,
                 detections: &self.detections,
             });
+            // Training labels may use ground truth: the simulator knows where a STOP succeeds.
+            let succeeds = self.env.privileged().is_some_and(|p| p.success_if_stopped);
+            if self.stop_on_success && succeeds {
+                self.expert_action = Action::Stop;
+            }
         }
         self.perception_s += t.elapsed().as_secs_f64();
         Ok(())
@@ -376,5 +384,45 @@ impl VecEnv for ObjectNavEnvs {
             sim_s: self.slots.iter().map(|s| s.sim_s).sum(),
             perception_s: self.slots.iter().map(|s| s.perception_s).sum(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With `bc_stop_on_success`, the label is STOP exactly where the simulator says a STOP
+    /// succeeds (and where Rule* stops); driven by its labels, the episode ends in a success.
+    #[test]
+    fn stop_labels_follow_the_success_check() {
+        let config = TrainConfig {
+            num_envs: 1,
+            minibatches: 1,
+            bc_env_steps: 1,
+            bc_stop_on_success: true,
+            ..TrainConfig::default()
+        };
+        let mut envs = ObjectNavEnvs::new(&config).unwrap();
+        let (mut obs, mut infos) = (ObsBatch::zeros(&config.net, 1), vec![StepInfo::default()]);
+        let mut label = [Action::Stop];
+        let mut success_states = 0;
+        for _ in 0..config.task.max_steps {
+            envs.observe(&config.net, &mut obs).unwrap();
+            assert!(envs.expert_actions(&mut label));
+            let s = &envs.slots[0];
+            if s.env.privileged().unwrap().success_if_stopped {
+                success_states += 1;
+                assert_eq!(label[0], Action::Stop);
+            }
+            envs.step(&label, &mut infos).unwrap();
+            if infos[0].done {
+                break;
+            }
+        }
+        assert_eq!(
+            success_states, 1,
+            "the first success state ends the episode"
+        );
+        assert!(infos[0].done && infos[0].episode.unwrap().success);
     }
 }

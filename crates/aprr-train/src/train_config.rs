@@ -64,6 +64,11 @@ pub struct TrainConfig {
     /// Behaviour cloning: coefficient of the critic's value loss on the executed actions'
     /// returns, so the critic is warm when PPO starts (0 = the critic starts with PPO).
     pub bc_value_coef: f32,
+    /// Behaviour cloning: the label (and, when the expert drives, the action) is STOP wherever
+    /// stopping would succeed (the simulator's privileged check: within 0.1 m of a viewpoint,
+    /// target in view), besides the expert's own STOPs, so STOP is taught by one visual criterion
+    /// instead of the expert's map-based rule (ours).
+    pub bc_stop_on_success: bool,
     /// Weights (a `model.safetensors` or checkpoint written by `aprr train`, same `[net]`) to
     /// start from instead of the seed's initialisation; `""` = none. Counters, optimizer and
     /// schedules start fresh.
@@ -127,6 +132,7 @@ impl Default for TrainConfig {
             bc_visible_weight: 1.0,
             bc_stop_weight: 1.0,
             bc_value_coef: 0.0,
+            bc_stop_on_success: false,
             init_weights: String::new(),
             net: NetConfig::default(),
             task: TaskConfig::default(),

@@ -93,6 +93,28 @@ fn the_focused_variant_differs_from_dagger_only_in_its_weights_start_and_budget(
 }
 
 #[test]
+fn the_success_stop_variant_differs_from_the_focused_one_only_in_its_stop_labels() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let o = TrainConfig::from_toml_file(&dir.join("rl_star_oracle_stop.toml")).unwrap();
+    let f = TrainConfig::from_toml_file(&dir.join("rl_star_focus.toml")).unwrap();
+    assert!(o.bc_stop_on_success && !f.bc_stop_on_success);
+    assert_eq!(
+        (o.bc_visible_weight, o.bc_stop_weight, o.total_env_steps),
+        (2.0, 1.0, 650_000)
+    );
+    assert_eq!(
+        TrainConfig {
+            bc_stop_on_success: false,
+            bc_visible_weight: f.bc_visible_weight,
+            bc_stop_weight: f.bc_stop_weight,
+            total_env_steps: f.total_env_steps,
+            ..o
+        },
+        f
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

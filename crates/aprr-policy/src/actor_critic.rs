@@ -3,8 +3,7 @@
 //! goal categories and of the previous action, an LSTM cell, a categorical actor and a critic.
 
 use crate::net_config::{
-    ACTION_IDS, ACTIONS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS, conv_output,
-    map_conv_output,
+    ACTION_IDS, ACTIONS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, conv_output, map_conv_output,
 };
 use crate::obs_batch::ObsBatch;
 use aprr_types::{ObjectCategory, ReceptacleCategory};
@@ -116,7 +115,7 @@ impl ActorCritic {
             map_conv2: with_map.then(|| conv(16, 32, 3, 2)),
             map_fc: with_map
                 .then(|| LinearConfig::new(32 * mo * mo, config.map_features).init(device)),
-            pose_fc: LinearConfig::new(POSE_INPUTS, config.pose_features).init(device),
+            pose_fc: LinearConfig::new(config.pose_len(), config.pose_features).init(device),
             object_embedding: EmbeddingConfig::new(ObjectCategory::COUNT, config.goal_embedding)
                 .init(device),
             receptacle_embedding: EmbeddingConfig::new(
@@ -148,7 +147,7 @@ impl ActorCritic {
             let x = relu(c2.forward(relu(c1.forward(map))));
             parts.push(relu(fc.forward(x.flatten(1, 3))));
         }
-        let pose = float_tensor(&obs.pose, [n, POSE_INPUTS], device);
+        let pose = float_tensor(&obs.pose, [n, config.pose_len()], device);
         parts.push(relu(self.pose_fc.forward(pose)));
         for (emb, ids) in [
             (&self.object_embedding, &obs.object),

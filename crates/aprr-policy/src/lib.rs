@@ -19,8 +19,10 @@ pub use checkpoint::{
     save_checkpoint,
 };
 pub use error::{PolicyError, PolicyResult};
-pub use net_config::{ACTIONS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS};
-pub use obs_batch::{ObsBatch, ObsSlot, encode};
+pub use net_config::{
+    ACTIONS, EGOMOTION_INPUTS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS,
+};
+pub use obs_batch::{ObsBatch, ObsSlot, StepHistory, encode};
 pub use policy::{Policy, PolicyState, PolicyStep};
 pub use rl_agent::{ActionSelection, RlAgent, choose, sample_index};
 

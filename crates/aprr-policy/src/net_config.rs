@@ -33,6 +33,10 @@ pub struct NetConfig {
     pub hidden: usize,
     /// Depth (m) mapped to 1.0 in the depth channel; farther returns are clipped.
     pub max_depth_m: f32,
+    /// Add the last step's egomotion to the pose input: the displacement since the previous
+    /// observation in the agent's frame (forward, left) / 0.25 m, from the same GPS and compass,
+    /// so a rejected move (0, 0 after MOVE_FORWARD) is visible (ours; off = the 4 pose inputs).
+    pub egomotion: bool,
 }
 
 impl Default for NetConfig {
@@ -50,6 +54,7 @@ impl Default for NetConfig {
             action_embedding: 8,
             hidden: 128,
             max_depth_m: 5.0,
+            egomotion: false,
         }
     }
 }
@@ -58,8 +63,11 @@ impl Default for NetConfig {
 pub const IMAGE_CHANNELS: usize = 3;
 /// Channels of the map input: obstacle, explored, target object, start receptacle.
 pub const MAP_CHANNELS: usize = 4;
-/// Pose features: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass.
+/// Pose features: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass (then, with
+/// [`NetConfig::egomotion`], the last step's forward and left displacement / 0.25 m).
 pub const POSE_INPUTS: usize = 4;
+/// Extra pose features with [`NetConfig::egomotion`].
+pub const EGOMOTION_INPUTS: usize = 2;
 /// Previous-action ids: the four actions and "none" at the episode start.
 pub const ACTION_IDS: usize = 5;
 /// The policy's actions ([`aprr_types::Action::ALL`]).
@@ -69,6 +77,11 @@ impl NetConfig {
     /// Values of one image input, `[3, H, W]`.
     pub fn image_len(&self) -> usize {
         IMAGE_CHANNELS * self.image_height * self.image_width
+    }
+
+    /// Values of one pose input: 4, or 6 with egomotion.
+    pub fn pose_len(&self) -> usize {
+        POSE_INPUTS + if self.egomotion { EGOMOTION_INPUTS } else { 0 }
     }
 
     /// Values of one map input, `[4, M, M]` (0 when the map branch is off).

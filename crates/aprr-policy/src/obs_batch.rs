@@ -1,7 +1,7 @@
 //! A batch of encoded observations in plain vectors (the policy's input, framework-free), and the
 //! encoding of one percept into a batch slot.
 
-use crate::net_config::{MAP_CHANNELS, NetConfig, POSE_INPUTS};
+use crate::net_config::{MAP_CHANNELS, NetConfig};
 use aprr_agent::Percept;
 use aprr_map::{Channel, SemanticMap};
 use aprr_perception::{GoalRole, Vocabulary};
@@ -18,7 +18,8 @@ pub struct ObsBatch {
     /// `[n, 4, M, M]` (empty when the map branch is off): obstacle, explored, object, start
     /// receptacle around the agent, fractions of each input cell.
     pub map: Vec<f32>,
-    /// `[n, 4]`: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass.
+    /// `[n, 4]`: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass; `[n, 6]` with
+    /// egomotion: then the last step's forward and left displacement / 0.25 m.
     pub pose: Vec<f32>,
     /// `[n]`: target object category index.
     pub object: Vec<i64>,
@@ -35,7 +36,7 @@ impl ObsBatch {
             n,
             image: vec![0.0; n * config.image_len()],
             map: vec![0.0; n * config.map_len()],
-            pose: vec![0.0; n * POSE_INPUTS],
+            pose: vec![0.0; n * config.pose_len()],
             object: vec![0; n],
             receptacle: vec![0; n],
             prev_action: vec![4; n],
@@ -44,14 +45,14 @@ impl ObsBatch {
 
     /// Copies observation `i` of `other` into slot `j` of this batch.
     pub fn copy_slot(&mut self, j: usize, other: &ObsBatch, i: usize) {
-        let (il, ml) = (
+        let (il, ml, pl) = (
             other.image.len() / other.n,
             other.map.len() / other.n.max(1),
+            other.pose.len() / other.n.max(1),
         );
         self.image[j * il..(j + 1) * il].copy_from_slice(&other.image[i * il..(i + 1) * il]);
         self.map[j * ml..(j + 1) * ml].copy_from_slice(&other.map[i * ml..(i + 1) * ml]);
-        self.pose[j * POSE_INPUTS..(j + 1) * POSE_INPUTS]
-            .copy_from_slice(&other.pose[i * POSE_INPUTS..(i + 1) * POSE_INPUTS]);
+        self.pose[j * pl..(j + 1) * pl].copy_from_slice(&other.pose[i * pl..(i + 1) * pl]);
         self.object[j] = other.object[i];
         self.receptacle[j] = other.receptacle[i];
         self.prev_action[j] = other.prev_action[i];
@@ -80,7 +81,7 @@ pub struct ObsSlot<'a> {
     pub image: &'a mut [f32],
     /// `[4, M, M]` (empty when the map branch is off).
     pub map: &'a mut [f32],
-    /// `[4]`.
+    /// `[4]` (`[6]` with egomotion).
     pub pose: &'a mut [f32],
     /// Target object, start receptacle, previous action ids.
     pub ids: [&'a mut i64; 3],
@@ -96,7 +97,7 @@ impl ObsBatch {
         } else {
             self.map.chunks_mut(ml).collect()
         };
-        let poses = self.pose.chunks_mut(POSE_INPUTS);
+        let poses = self.pose.chunks_mut(config.pose_len());
         let ids = self
             .object
             .iter_mut()
@@ -124,13 +125,37 @@ thread_local! {
     static CROP: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Encodes `percept` (and the previous action, and the agent's map when the map branch is on)
-/// into `slot`. The depth is block-averaged over valid returns, the masks are block fractions.
+/// What the encoder needs from the agent's previous step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepHistory {
+    /// The previous action (`None` at the episode start).
+    pub prev_action: Option<Action>,
+    /// GPS (m, forward and left of the start) and compass (rad) of the previous observation
+    /// (`None` at the episode start).
+    pub prev_pose: Option<([f32; 2], f32)>,
+}
+
+impl StepHistory {
+    /// The history after `action` was taken from the pose of `observation`.
+    pub fn after(action: Action, observation: &aprr_types::Observation) -> Self {
+        Self {
+            prev_action: Some(action),
+            prev_pose: Some((observation.gps, observation.compass)),
+        }
+    }
+}
+
+/// Length (m) of a forward step, the unit of the egomotion inputs.
+const STEP_M: f32 = 0.25;
+
+/// Encodes `percept` (with the previous step's action and pose, and the agent's map when the
+/// map branch is on) into `slot`. The depth is block-averaged over valid returns, the masks are
+/// block fractions.
 pub fn encode(
     config: &NetConfig,
     percept: &Percept<'_>,
     vocabulary: &Vocabulary,
-    prev_action: Option<Action>,
+    history: StepHistory,
     map: Option<&SemanticMap>,
     slot: ObsSlot<'_>,
 ) {
@@ -176,14 +201,27 @@ pub fn encode(
     }
     masks.iter_mut().for_each(|v| *v = v.min(1.0));
     let (s, co) = obs.compass.sin_cos();
-    slot.pose
-        .copy_from_slice(&[obs.gps[0] / 10.0, obs.gps[1] / 10.0, s, co]);
+    slot.pose[..4].copy_from_slice(&[obs.gps[0] / 10.0, obs.gps[1] / 10.0, s, co]);
+    if config.egomotion {
+        slot.pose[4..6].copy_from_slice(&egomotion(history.prev_pose, obs));
+    }
     *slot.ids[0] = obs.goal.object.index() as i64;
     *slot.ids[1] = obs.goal.start_receptacle.index() as i64;
-    *slot.ids[2] = prev_action.map_or(4, |a| a.index() as i64);
+    *slot.ids[2] = history.prev_action.map_or(4, |a| a.index() as i64);
     if let Some(map) = map.filter(|_| config.map_size > 0) {
         encode_map(config, map, slot.map);
     }
+}
+
+/// The displacement from the previous pose to `obs`'s, in the previous agent frame (forward,
+/// left), in forward steps; zero at the episode start.
+fn egomotion(prev: Option<([f32; 2], f32)>, obs: &aprr_types::Observation) -> [f32; 2] {
+    let Some((gps, yaw)) = prev else {
+        return [0.0, 0.0];
+    };
+    let (dx, dy) = (obs.gps[0] - gps[0], obs.gps[1] - gps[1]);
+    let (s, c) = yaw.sin_cos();
+    [(dx * c + dy * s) / STEP_M, (dy * c - dx * s) / STEP_M]
 }
 
 /// The agent-centred map crop, block-averaged by `map_factor`: `[4, M, M]`.
@@ -211,4 +249,72 @@ fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
             }
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aprr_types::{DepthImage, Goal, ObjectCategory, Observation, ReceptacleCategory, RgbImage};
+
+    fn at(gps: [f32; 2], compass: f32) -> Observation {
+        Observation {
+            rgb: RgbImage::new(2, 2),
+            depth: DepthImage::new(2, 2),
+            gps,
+            compass,
+            goal: Goal {
+                object: ObjectCategory::from_name("cup").unwrap(),
+                start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
+                goal_receptacle: ReceptacleCategory::from_name("sink").unwrap(),
+            },
+            step: 0,
+        }
+    }
+
+    #[test]
+    fn egomotion_is_the_last_step_in_the_agent_frame() {
+        let close =
+            |a: [f32; 2], b: [f32; 2]| (a[0] - b[0]).abs() < 1e-5 && (a[1] - b[1]).abs() < 1e-5;
+        // Nothing before the first step.
+        assert_eq!(egomotion(None, &at([3.0, 1.0], 0.4)), [0.0, 0.0]);
+        // Facing +y (left of the start) and moving 0.25 m along it: one step forward.
+        let half_pi = std::f32::consts::FRAC_PI_2;
+        let moved = egomotion(Some(([1.0, 1.0], half_pi)), &at([1.0, 1.25], half_pi));
+        assert!(close(moved, [1.0, 0.0]), "{moved:?}");
+        // Facing +x and displaced to the left by 0.25 m.
+        let sideways = egomotion(Some(([0.0, 0.0], 0.0)), &at([0.0, 0.25], 0.0));
+        assert!(close(sideways, [0.0, 1.0]), "{sideways:?}");
+        // A rejected move: the same position.
+        assert_eq!(
+            egomotion(Some(([2.0, 2.0], 1.0)), &at([2.0, 2.0], 1.0)),
+            [0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn egomotion_fills_the_two_extra_pose_inputs_only_when_on() {
+        let vocabulary = Vocabulary::for_goal(at([0.0, 0.0], 0.0).goal);
+        let obs = at([0.25, 0.0], 0.0);
+        let detections = aprr_perception::Detections::default();
+        let percept = Percept {
+            observation: &obs,
+            detections: &detections,
+        };
+        let history = StepHistory::after(Action::MoveForward, &at([0.0, 0.0], 0.0));
+        for (egomotion, len) in [(false, 4), (true, 6)] {
+            let config = NetConfig {
+                egomotion,
+                ..NetConfig::default()
+            };
+            let mut batch = ObsBatch::zeros(&config, 1);
+            let slot = batch.slots_mut(&config).pop().unwrap();
+            encode(&config, &percept, &vocabulary, history, None, slot);
+            assert_eq!(batch.pose.len(), len);
+            assert_eq!(batch.pose[..4], [0.025, 0.0, 0.0, 1.0]);
+            if egomotion {
+                assert!((batch.pose[4] - 1.0).abs() < 1e-5 && batch.pose[5].abs() < 1e-5);
+            }
+            assert_eq!(batch.prev_action, vec![Action::MoveForward.index() as i64]);
+        }
+    }
 }

@@ -4,7 +4,7 @@
 use crate::actor_critic::{ActorCritic, LstmState, float_tensor, to_vec};
 use crate::checkpoint::{CheckpointMeta, load_checkpoint};
 use crate::error::{PolicyError, PolicyResult};
-use crate::net_config::{ACTIONS, NetConfig, POSE_INPUTS};
+use crate::net_config::{ACTIONS, NetConfig};
 use crate::obs_batch::ObsBatch;
 use burn::prelude::*;
 use burn::tensor::activation::softmax;
@@ -115,7 +115,7 @@ impl Policy {
         let want = [
             ("image", obs.image.len(), obs.n * c.image_len()),
             ("map", obs.map.len(), obs.n * c.map_len()),
-            ("pose", obs.pose.len(), obs.n * POSE_INPUTS),
+            ("pose", obs.pose.len(), obs.n * c.pose_len()),
             ("object", obs.object.len(), obs.n),
             ("receptacle", obs.receptacle.len(), obs.n),
             ("prev_action", obs.prev_action.len(), obs.n),

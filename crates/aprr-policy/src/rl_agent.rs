@@ -3,7 +3,7 @@
 
 use crate::error::PolicyResult;
 use crate::net_config::ACTIONS;
-use crate::obs_batch::{ObsBatch, encode};
+use crate::obs_batch::{ObsBatch, StepHistory, encode};
 use crate::policy::{Policy, PolicyState};
 use aprr_agent::{Agent, Percept};
 use aprr_map::{MapConfig, SemanticMap};
@@ -60,7 +60,7 @@ pub struct RlAgent {
     obs: ObsBatch,
     vocabulary: Option<Vocabulary>,
     map: Option<SemanticMap>,
-    prev_action: Option<Action>,
+    history: StepHistory,
     selection: ActionSelection,
     rng: ChaCha8Rng,
     distribution: [f32; 4],
@@ -90,7 +90,7 @@ impl RlAgent {
             policy,
             vocabulary: None,
             map,
-            prev_action: None,
+            history: StepHistory::default(),
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
             distribution: [0.25; 4],
@@ -106,7 +106,7 @@ impl Agent for RlAgent {
         if let Some(m) = &mut self.map {
             m.reset();
         }
-        self.prev_action = None;
+        self.history = StepHistory::default();
         let mut h = DefaultHasher::new();
         goal.hash(&mut h);
         self.rng = ChaCha8Rng::seed_from_u64(h.finish());
@@ -123,7 +123,7 @@ impl Agent for RlAgent {
                 percept.observation,
                 percept.detections,
                 vocabulary,
-                self.prev_action,
+                self.history.prev_action,
             );
         }
         let config = self.policy.config().clone();
@@ -132,7 +132,7 @@ impl Agent for RlAgent {
             &config,
             percept,
             vocabulary,
-            self.prev_action,
+            self.history,
             self.map.as_ref(),
             slot,
         );
@@ -147,7 +147,7 @@ impl Agent for RlAgent {
             // The encoder always fills the batch to the network's shapes.
             Err(_) => Action::Stop,
         };
-        self.prev_action = Some(action);
+        self.history = StepHistory::after(action, percept.observation);
         self.steps += 1;
         action
     }

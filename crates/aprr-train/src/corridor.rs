@@ -52,8 +52,12 @@ impl VecEnv for CorridorEnvs {
             let remaining = (self.length - 1 - self.pos[i]) as f32 / self.length as f32;
             slot.image.fill(0.0);
             slot.image[..plane].fill(remaining);
-            slot.pose
-                .copy_from_slice(&[self.pos[i] as f32 / self.length as f32, 0.0, 0.0, 1.0]);
+            slot.pose[..4].copy_from_slice(&[
+                self.pos[i] as f32 / self.length as f32,
+                0.0,
+                0.0,
+                1.0,
+            ]);
             *slot.ids[0] = 0;
             *slot.ids[1] = 0;
             *slot.ids[2] = self.prev[i].map_or(4, |a| a.index() as i64);

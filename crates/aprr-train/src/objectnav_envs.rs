@@ -13,7 +13,7 @@ use aprr_perception::{
     Detections, Detector, DetectorInput, GtDetector, PerceptionMode, SimDetector,
     SimDetectorConfig, Vocabulary,
 };
-use aprr_policy::{NetConfig, ObsBatch, encode};
+use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
 use aprr_sim::{
     EndReason, Env, Episode, HomeLibrary, SimConfig, train_episode, train_episode_prepared,
 };
@@ -33,7 +33,8 @@ struct Slot {
     map: Option<SemanticMap>,
     vocabulary: Vocabulary,
     detections: Detections,
-    prev_action: Option<Action>,
+    /// The previous action and the pose it was taken from.
+    history: StepHistory,
     episode: u64,
     actions: Vec<Action>,
     distance: f32,
@@ -100,7 +101,7 @@ impl ObjectNavEnvs {
                 map,
                 vocabulary: Vocabulary::for_goal(episode.goal),
                 detections: Detections::default(),
-                prev_action: None,
+                history: StepHistory::default(),
                 episode: episode.id.0 as u64,
                 actions: Vec::new(),
                 distance: 0.0,
@@ -145,7 +146,7 @@ impl Slot {
         self.sim_s += t.elapsed().as_secs_f64();
         self.episode = k;
         self.actions.clear();
-        self.prev_action = None;
+        self.history = StepHistory::default();
         self.episode_return = 0.0;
         self.vocabulary = Vocabulary::for_goal(episode.goal);
         self.detector.reset(perception_seed(&episode));
@@ -174,7 +175,12 @@ impl Slot {
         self.detector
             .detect(&input, &self.vocabulary, &mut self.detections)?;
         if let Some(m) = &mut self.map {
-            m.update(obs, &self.detections, &self.vocabulary, self.prev_action)?;
+            m.update(
+                obs,
+                &self.detections,
+                &self.vocabulary,
+                self.history.prev_action,
+            )?;
         }
         if let Some(e) = &mut self.expert {
             self.expert_action = e.act(&Percept {
@@ -194,12 +200,13 @@ impl Slot {
     /// One action: the reward, and whether the episode ended (then with its statistics).
     fn act(&mut self, action: Action, task: &TaskConfig) -> TrainResult<StepInfo> {
         let t = Instant::now();
+        let from = self.env.observation().expect("a running episode");
+        self.history = StepHistory::after(action, from);
         let r = self.env.step(action)?;
         let p = r.privileged;
         let done = r.done;
         self.sim_s += t.elapsed().as_secs_f64();
         self.actions.push(action);
-        self.prev_action = Some(action);
         if let Some(e) = &mut self.expert {
             e.executed(action);
         }
@@ -268,7 +275,7 @@ impl VecEnv for ObjectNavEnvs {
                 config,
                 &percept,
                 &s.vocabulary,
-                s.prev_action,
+                s.history,
                 s.map.as_ref(),
                 slot,
             );

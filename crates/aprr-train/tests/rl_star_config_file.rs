@@ -115,6 +115,27 @@ fn the_success_stop_variant_differs_from_the_focused_one_only_in_its_stop_labels
 }
 
 #[test]
+fn the_egomotion_variant_differs_from_the_success_stop_one_in_its_pose_input_start_and_budget() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let e = TrainConfig::from_toml_file(&dir.join("rl_star_egomotion.toml")).unwrap();
+    let o = TrainConfig::from_toml_file(&dir.join("rl_star_oracle_stop.toml")).unwrap();
+    assert!(e.net.egomotion && !o.net.egomotion && e.init_weights.is_empty());
+    assert_eq!((e.bc_env_steps, e.total_env_steps), (1_000_000, 1_500_000));
+    let mut net = e.net.clone();
+    net.egomotion = false;
+    assert_eq!(
+        TrainConfig {
+            net,
+            init_weights: o.init_weights.clone(),
+            bc_env_steps: o.bc_env_steps,
+            total_env_steps: o.total_env_steps,
+            ..e
+        },
+        o
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -192,23 +192,10 @@ impl ActorCritic {
         (self.heads(state.h.clone()), state)
     }
 
-    /// A whole rollout of `t` steps of `n` environments (`obs` ordered time-major: index
-    /// `step * n + env`), starting from `state`, with `keep [t * n]` zeroing the state at episode
-    /// starts. Outputs are time-major `[t * n, ...]`.
-    pub fn sequence(
-        &self,
-        config: &NetConfig,
-        obs: &ObsBatch,
-        state: LstmState,
-        keep: &[f32],
-        t: usize,
-        device: &Device,
-    ) -> ActorCriticOutput {
-        self.heads(self.sequence_hidden(config, obs, state, keep, t, device))
-    }
-
-    /// As [`sequence`](Self::sequence), the LSTM's hidden states `[t * n, hidden]` before the
-    /// heads (time-major).
+    /// The LSTM's hidden states `[t * n, hidden]` over a whole rollout of `t` steps of `n`
+    /// environments (`obs` ordered time-major: index `step * n + env`), starting from `state`,
+    /// with `keep [t * n]` zeroing the state at episode starts; [`heads`](Self::heads) turns them
+    /// into time-major logits and values.
     pub fn sequence_hidden(
         &self,
         config: &NetConfig,

@@ -28,6 +28,11 @@ pub struct EpisodeResult {
     /// stop at the right place looking the wrong way). 0 in records written before it existed.
     #[serde(default)]
     pub final_coverage: f32,
+    /// The first step after which a STOP would have succeeded (`None`: never), whatever the
+    /// agent did then: with `success` it tells an agent that never got there from one that got
+    /// there and did not stop. Absent in records written before it existed.
+    #[serde(default)]
+    pub first_stoppable_step: Option<u32>,
     /// Why it ended: `stop:<agent's reason>` or `max_steps`.
     pub end_reason: String,
     /// Wall time of the episode (s); the only field that differs between identical runs.

@@ -35,6 +35,10 @@ pub struct Summary {
     pub episode_wall_s: f64,
     /// Wall time of the invocation that finished the run (s).
     pub wall_s: f64,
+    /// Fraction of episodes that reached a state where a STOP would have succeeded (an upper
+    /// bound of SR for the agent's path; 0 in summaries written before it existed).
+    #[serde(default)]
+    pub reached_stoppable: f32,
     /// Episodes per end reason.
     pub end_reasons: BTreeMap<String, usize>,
 }
@@ -72,6 +76,7 @@ pub fn summarize(
         mean_collisions: mean(&|r| r.collisions as f32),
         episode_wall_s: results.iter().map(|r| r.wall_s).sum(),
         wall_s,
+        reached_stoppable: mean(&|r| f32::from(u8::from(r.first_stoppable_step.is_some()))),
         end_reasons,
     }
 }

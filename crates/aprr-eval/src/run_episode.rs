@@ -47,6 +47,7 @@ pub fn run_episode(
         frames: Vec::new(),
     };
     let mut path = 0.0f32;
+    let mut first_stoppable_step = None;
     let last = loop {
         let action = {
             let obs = env.observation().expect("reset sets an observation");
@@ -66,6 +67,9 @@ pub fn run_episode(
         let p = r.privileged;
         path += before.distance(&p.pose);
         trajectory.poses.push(p.pose);
+        if p.success_if_stopped && first_stoppable_step.is_none() {
+            first_stoppable_step = Some(p.steps);
+        }
         if keep_frames > 0 {
             if trajectory.frames.len() == keep_frames {
                 trajectory.frames.remove(0);
@@ -91,6 +95,7 @@ pub fn run_episode(
         path_length_m: path,
         shortest_path_m: shortest,
         final_coverage: last.target_coverage,
+        first_stoppable_step,
         end_reason,
         wall_s: t0.elapsed().as_secs_f64(),
     };

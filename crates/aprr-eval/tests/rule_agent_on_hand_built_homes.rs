@@ -55,6 +55,13 @@ fn finds_a_visible_target_and_stops_at_a_viewpoint() {
     assert!(result.metrics.success, "{result:?}");
     assert_eq!(result.end_reason, "stop:stopped_at_target");
     assert!(result.steps < 200, "{} steps", result.steps);
+    // It stopped at the first success state or after it.
+    assert!(
+        result
+            .first_stoppable_step
+            .is_some_and(|s| s <= result.steps),
+        "{result:?}"
+    );
     assert!(
         result.metrics.pic > 0.001 && result.metrics.spl > 0.0 && result.metrics.dtg < 1.2,
         "{result:?}"

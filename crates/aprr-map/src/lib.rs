@@ -18,4 +18,4 @@ pub use error::{MapError, MapResult};
 pub use map_image::{Overlay, map_image};
 pub use planner::{GoalSpec, Plan, Planner};
 
-pub use semantic_map::{Channel, SemanticMap};
+pub use semantic_map::{Channel, EgoCrop, SemanticMap};

@@ -587,6 +587,60 @@ impl SemanticMap {
     }
 }
 
+impl SemanticMap {
+    /// A `size` x `size` crop of `channel` in the agent's frame, heading up: output cell (i, j)
+    /// averages `samples` x `samples` evenly spaced points of the square of `cell_m` metres whose
+    /// centre lies `(size / 2 - i - 0.5) * cell_m` ahead of the agent and `(size / 2 - j - 0.5) *
+    /// cell_m` to its left (row 0 is farthest ahead, column 0 farthest left). Points outside the
+    /// map count 0. Layer values are 0 / 1, so each output is the fraction of points set.
+    pub fn egocentric_crop_into(&self, channel: Channel, crop: EgoCrop, out: &mut Vec<f32>) {
+        let EgoCrop {
+            size,
+            cell_m,
+            samples,
+        } = crop;
+        out.clear();
+        out.resize(size * size, 0.0);
+        let layer = self.layer(channel);
+        let g = &self.geometry;
+        // Everything in map-cell units from here on.
+        let (s, c) = self.pose.yaw.sin_cos();
+        let scale = cell_m / g.cell;
+        let (ahead, left) = (Vec2::new(c, s) * scale, Vec2::new(-s, c) * scale);
+        let centre = (Vec2::new(self.pose.x, self.pose.y) - g.origin) / g.cell;
+        let half = size as f32 / 2.0;
+        let weight = 1.0 / (samples * samples) as f32;
+        let sub = |k: usize| (k as f32 + 0.5) / samples as f32;
+        let (rows, cols) = (g.rows as f32, g.cols as f32);
+        for i in 0..size {
+            for a in 0..samples {
+                let row_start = centre + ahead * (half - i as f32 - sub(a));
+                for j in 0..size {
+                    let mut sum = 0u32;
+                    for b in 0..samples {
+                        let q = row_start + left * (half - j as f32 - sub(b));
+                        if q.x >= 0.0 && q.y >= 0.0 && q.x < cols && q.y < rows {
+                            sum += u32::from(layer[g.index(q.y as usize, q.x as usize)]);
+                        }
+                    }
+                    out[i * size + j] += sum as f32 * weight;
+                }
+            }
+        }
+    }
+}
+
+/// The shape of an egocentric map crop ([`SemanticMap::egocentric_crop_into`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EgoCrop {
+    /// Output cells per side.
+    pub size: usize,
+    /// Edge of one output cell (m).
+    pub cell_m: f32,
+    /// Sample points per output cell and axis.
+    pub samples: usize,
+}
+
 /// Cells of the straight line between two cells (Bresenham), both ends included.
 fn line_cells(a: (usize, usize), b: (usize, usize)) -> impl Iterator<Item = (usize, usize)> {
     let (mut r, mut c) = (a.0 as i64, a.1 as i64);
@@ -648,6 +702,33 @@ mod tests {
             sorted.sort_by(f32::total_cmp);
             assert_eq!(median9(&mut v), sorted[4]);
         }
+    }
+
+    #[test]
+    fn egocentric_crops_put_what_is_ahead_at_the_top() {
+        let mut map = SemanticMap::new(MapConfig::default()).unwrap();
+        let mark = map.cell_index(Vec2::new(0.125, 1.125)).unwrap();
+        map.layers[Channel::Obstacle as usize][mark] = 1;
+        let crop = EgoCrop {
+            size: 16,
+            cell_m: 0.25,
+            samples: 1,
+        };
+        let mut out = Vec::new();
+        // Facing +y: the mark is 1.125 m ahead, 0.125 m to the right (row 3, column 8).
+        map.pose = Pose2::new(0.0, 0.0, std::f32::consts::FRAC_PI_2);
+        map.egocentric_crop_into(Channel::Obstacle, crop, &mut out);
+        assert_eq!(out[3 * 16 + 8], 1.0);
+        assert_eq!(out.iter().sum::<f32>(), 1.0);
+        // Facing +x: 0.125 m ahead, 1.125 m to the left (row 7, column 3).
+        map.pose = Pose2::new(0.0, 0.0, 0.0);
+        map.egocentric_crop_into(Channel::Obstacle, crop, &mut out);
+        assert_eq!(out[7 * 16 + 3], 1.0);
+        assert_eq!(out.iter().sum::<f32>(), 1.0);
+        // Four samples per cell: the mark's map cell is 5 cm, so it holds one of them at most.
+        let fine = EgoCrop { samples: 2, ..crop };
+        map.egocentric_crop_into(Channel::Obstacle, fine, &mut out);
+        assert!(out.iter().sum::<f32>() <= 0.25);
     }
 
     #[test]

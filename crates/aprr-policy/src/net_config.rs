@@ -37,6 +37,10 @@ pub struct NetConfig {
     /// observation in the agent's frame (forward, left) / 0.25 m, from the same GPS and compass,
     /// so a rejected move (0, 0 after MOVE_FORWARD) is visible (ours; off = the 4 pose inputs).
     pub egomotion: bool,
+    /// Crop the map input in the agent's frame, heading up (row 0 ahead, column 0 to the left),
+    /// each input cell the average of 3 x 3 points of its `map_factor` x `map_factor` map cells
+    /// (ours; off = the world-aligned crop, each input cell the mean of all its map cells).
+    pub map_egocentric: bool,
 }
 
 impl Default for NetConfig {
@@ -55,6 +59,7 @@ impl Default for NetConfig {
             hidden: 128,
             max_depth_m: 5.0,
             egomotion: false,
+            map_egocentric: false,
         }
     }
 }

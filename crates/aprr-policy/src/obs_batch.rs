@@ -3,7 +3,7 @@
 
 use crate::net_config::{MAP_CHANNELS, NetConfig};
 use aprr_agent::Percept;
-use aprr_map::{Channel, SemanticMap};
+use aprr_map::{Channel, EgoCrop, SemanticMap};
 use aprr_perception::{GoalRole, Vocabulary};
 use aprr_types::Action;
 
@@ -224,17 +224,26 @@ fn egomotion(prev: Option<([f32; 2], f32)>, obs: &aprr_types::Observation) -> [f
     [(dx * c + dy * s) / STEP_M, (dy * c - dx * s) / STEP_M]
 }
 
-/// The agent-centred map crop, block-averaged by `map_factor`: `[4, M, M]`.
+/// The map layers of the map input, in order.
+const MAP_INPUT_CHANNELS: [Channel; MAP_CHANNELS] = [
+    Channel::Obstacle,
+    Channel::Explored,
+    Channel::Object,
+    Channel::StartReceptacle,
+];
+
+/// Sample points per input cell and axis of an egocentric map crop.
+const EGO_SAMPLES: usize = 3;
+
+/// The agent-centred map crop, `[4, M, M]`: world-aligned and block-averaged by `map_factor`,
+/// or heading-up with [`NetConfig::map_egocentric`].
 fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
+    if config.map_egocentric {
+        return encode_egocentric_map(config, map, out);
+    }
     let side = config.map_size * config.map_factor;
     let plane = config.map_size * config.map_size;
-    let channels = [
-        Channel::Obstacle,
-        Channel::Explored,
-        Channel::Object,
-        Channel::StartReceptacle,
-    ];
-    debug_assert_eq!(channels.len(), MAP_CHANNELS);
+    let channels = MAP_INPUT_CHANNELS;
     let norm = 1.0 / (config.map_factor * config.map_factor) as f32;
     CROP.with_borrow_mut(|crop| {
         for (k, ch) in channels.into_iter().enumerate() {
@@ -247,6 +256,22 @@ fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
                         crop[r * side + c] * norm;
                 }
             }
+        }
+    });
+}
+
+/// The heading-up map crop of `map_size` cells of `map_factor` map cells each: `[4, M, M]`.
+fn encode_egocentric_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
+    let plane = config.map_size * config.map_size;
+    let crop = EgoCrop {
+        size: config.map_size,
+        cell_m: config.map_factor as f32 * map.geometry().cell,
+        samples: EGO_SAMPLES,
+    };
+    CROP.with_borrow_mut(|buffer| {
+        for (k, ch) in MAP_INPUT_CHANNELS.into_iter().enumerate() {
+            map.egocentric_crop_into(ch, crop, buffer);
+            out[k * plane..(k + 1) * plane].copy_from_slice(buffer);
         }
     });
 }

@@ -136,6 +136,23 @@ fn the_egomotion_variant_differs_from_the_success_stop_one_in_its_pose_input_sta
 }
 
 #[test]
+fn the_egocentric_map_variant_differs_from_the_egomotion_one_only_in_its_map() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let m = TrainConfig::from_toml_file(&dir.join("rl_star_egomap.toml")).unwrap();
+    let e = TrainConfig::from_toml_file(&dir.join("rl_star_egomotion.toml")).unwrap();
+    let n = &m.net;
+    assert!(n.map_egocentric && n.egomotion);
+    assert_eq!((n.map_size, n.map_factor), (32, 5));
+    let net = aprr_policy::NetConfig {
+        map_size: e.net.map_size,
+        map_factor: e.net.map_factor,
+        map_egocentric: false,
+        ..m.net.clone()
+    };
+    assert_eq!(TrainConfig { net, ..m }, e);
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -153,6 +153,29 @@ fn the_egocentric_map_variant_differs_from_the_egomotion_one_only_in_its_map() {
 }
 
 #[test]
+fn the_stop_refresher_differs_from_the_egocentric_map_run_in_its_start_stop_weight_and_budget() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let s = TrainConfig::from_toml_file(&dir.join("rl_star_egomap_stop.toml")).unwrap();
+    let m = TrainConfig::from_toml_file(&dir.join("rl_star_egomap.toml")).unwrap();
+    assert_eq!((s.bc_env_steps, s.total_env_steps), (300_000, 300_000));
+    assert_eq!(s.bc_stop_weight, 4.0);
+    let weights = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(&s.init_weights);
+    assert!(weights.is_file(), "{}", weights.display());
+    assert_eq!(
+        TrainConfig {
+            bc_env_steps: m.bc_env_steps,
+            total_env_steps: m.total_env_steps,
+            bc_stop_weight: m.bc_stop_weight,
+            init_weights: m.init_weights.clone(),
+            ..s
+        },
+        m
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

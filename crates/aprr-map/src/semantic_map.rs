@@ -585,9 +585,7 @@ impl SemanticMap {
             }
         }
     }
-}
 
-impl SemanticMap {
     /// A `size` x `size` crop of `channel` in the agent's frame, heading up: output cell (i, j)
     /// averages `samples` x `samples` evenly spaced points of the square of `cell_m` metres whose
     /// centre lies `(size / 2 - i - 0.5) * cell_m` ahead of the agent and `(size / 2 - j - 0.5) *

@@ -243,10 +243,9 @@ fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
     }
     let side = config.map_size * config.map_factor;
     let plane = config.map_size * config.map_size;
-    let channels = MAP_INPUT_CHANNELS;
     let norm = 1.0 / (config.map_factor * config.map_factor) as f32;
     CROP.with_borrow_mut(|crop| {
-        for (k, ch) in channels.into_iter().enumerate() {
+        for (k, ch) in MAP_INPUT_CHANNELS.into_iter().enumerate() {
             map.local_crop_into(ch, side, crop);
             let o = &mut out[k * plane..(k + 1) * plane];
             o.fill(0.0);

@@ -3,19 +3,22 @@
 use aprr_train::TrainConfig;
 use std::path::Path;
 
+/// The shipped config `configs/NAME`.
+fn shipped(name: &str) -> TrainConfig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs")
+        .join(name);
+    TrainConfig::from_toml_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 #[test]
 fn the_shipped_config_equals_the_defaults() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/rl_star.toml");
-    assert_eq!(
-        TrainConfig::from_toml_file(&path).unwrap(),
-        TrainConfig::default()
-    );
+    assert_eq!(shipped("rl_star.toml"), TrainConfig::default());
 }
 
 #[test]
 fn the_behaviour_cloning_variant_differs_only_in_bc_env_steps() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/rl_star_bc.toml");
-    let c = TrainConfig::from_toml_file(&path).unwrap();
+    let c = shipped("rl_star_bc.toml");
     assert_eq!(c.bc_env_steps, 300_000);
     assert_eq!(
         TrainConfig {
@@ -28,8 +31,7 @@ fn the_behaviour_cloning_variant_differs_only_in_bc_env_steps() {
 
 #[test]
 fn the_dagger_variant_differs_only_in_its_cloning_and_budget() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/rl_star_dagger.toml");
-    let c = TrainConfig::from_toml_file(&path).unwrap();
+    let c = shipped("rl_star_dagger.toml");
     assert_eq!(
         (c.bc_env_steps, c.bc_expert_share_end, c.total_env_steps),
         (1_000_000, 0.0, 1_500_000)
@@ -48,9 +50,8 @@ fn the_dagger_variant_differs_only_in_its_cloning_and_budget() {
 
 #[test]
 fn the_map_variant_differs_from_dagger_only_in_its_map_branch_and_budget() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let m = TrainConfig::from_toml_file(&dir.join("rl_star_map_dagger.toml")).unwrap();
-    let d = TrainConfig::from_toml_file(&dir.join("rl_star_dagger.toml")).unwrap();
+    let m = shipped("rl_star_map_dagger.toml");
+    let d = shipped("rl_star_dagger.toml");
     assert_eq!((m.net.map_size, m.total_env_steps), (32, 3_000_000));
     let mut net = m.net.clone();
     net.map_size = d.net.map_size;
@@ -66,9 +67,8 @@ fn the_map_variant_differs_from_dagger_only_in_its_map_branch_and_budget() {
 
 #[test]
 fn the_focused_variant_differs_from_dagger_only_in_its_weights_start_and_budget() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let f = TrainConfig::from_toml_file(&dir.join("rl_star_focus.toml")).unwrap();
-    let d = TrainConfig::from_toml_file(&dir.join("rl_star_dagger.toml")).unwrap();
+    let f = shipped("rl_star_focus.toml");
+    let d = shipped("rl_star_dagger.toml");
     assert_eq!(
         (f.bc_visible_weight, f.bc_stop_weight, f.bc_value_coef),
         (3.0, 2.0, 0.5)
@@ -94,9 +94,8 @@ fn the_focused_variant_differs_from_dagger_only_in_its_weights_start_and_budget(
 
 #[test]
 fn the_success_stop_variant_differs_from_the_focused_one_only_in_its_stop_labels() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let o = TrainConfig::from_toml_file(&dir.join("rl_star_oracle_stop.toml")).unwrap();
-    let f = TrainConfig::from_toml_file(&dir.join("rl_star_focus.toml")).unwrap();
+    let o = shipped("rl_star_oracle_stop.toml");
+    let f = shipped("rl_star_focus.toml");
     assert!(o.bc_stop_on_success && !f.bc_stop_on_success);
     assert_eq!(
         (o.bc_visible_weight, o.bc_stop_weight, o.total_env_steps),
@@ -116,9 +115,8 @@ fn the_success_stop_variant_differs_from_the_focused_one_only_in_its_stop_labels
 
 #[test]
 fn the_egomotion_variant_differs_from_the_success_stop_one_in_its_pose_input_start_and_budget() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let e = TrainConfig::from_toml_file(&dir.join("rl_star_egomotion.toml")).unwrap();
-    let o = TrainConfig::from_toml_file(&dir.join("rl_star_oracle_stop.toml")).unwrap();
+    let e = shipped("rl_star_egomotion.toml");
+    let o = shipped("rl_star_oracle_stop.toml");
     assert!(e.net.egomotion && !o.net.egomotion && e.init_weights.is_empty());
     assert_eq!((e.bc_env_steps, e.total_env_steps), (1_000_000, 1_500_000));
     let mut net = e.net.clone();
@@ -137,9 +135,8 @@ fn the_egomotion_variant_differs_from_the_success_stop_one_in_its_pose_input_sta
 
 #[test]
 fn the_egocentric_map_variant_differs_from_the_egomotion_one_only_in_its_map() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let m = TrainConfig::from_toml_file(&dir.join("rl_star_egomap.toml")).unwrap();
-    let e = TrainConfig::from_toml_file(&dir.join("rl_star_egomotion.toml")).unwrap();
+    let m = shipped("rl_star_egomap.toml");
+    let e = shipped("rl_star_egomotion.toml");
     let n = &m.net;
     assert!(n.map_egocentric && n.egomotion);
     assert_eq!((n.map_size, n.map_factor), (32, 5));
@@ -154,9 +151,8 @@ fn the_egocentric_map_variant_differs_from_the_egomotion_one_only_in_its_map() {
 
 #[test]
 fn the_stop_refresher_differs_from_the_egocentric_map_run_in_its_start_stop_weight_and_budget() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let s = TrainConfig::from_toml_file(&dir.join("rl_star_egomap_stop.toml")).unwrap();
-    let m = TrainConfig::from_toml_file(&dir.join("rl_star_egomap.toml")).unwrap();
+    let s = shipped("rl_star_egomap_stop.toml");
+    let m = shipped("rl_star_egomap.toml");
     assert_eq!((s.bc_env_steps, s.total_env_steps), (300_000, 300_000));
     assert_eq!(s.bc_stop_weight, 4.0);
     let weights = Path::new(env!("CARGO_MANIFEST_DIR"))

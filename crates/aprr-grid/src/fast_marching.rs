@@ -73,7 +73,36 @@ impl FastMarching {
         cell: usize,
         distance: &mut Vec<f32>,
     ) {
-        self.run(g, passable, seeds, f32::INFINITY, Some(cell), distance);
+        self.run(
+            g,
+            passable,
+            seeds,
+            f32::INFINITY,
+            Some((cell, 0.0)),
+            distance,
+        );
+    }
+
+    /// As [`FastMarching::solve_until`], marching on until `margin` metres beyond `cell`'s
+    /// distance, so every cell up to that distance is final too (the cells as far as `cell` are
+    /// among them, which [`solve_until`](Self::solve_until) may leave open).
+    pub fn solve_until_beyond(
+        &mut self,
+        g: &GridGeometry,
+        passable: &[bool],
+        seeds: &[Seed],
+        cell: usize,
+        margin: f32,
+        distance: &mut Vec<f32>,
+    ) {
+        self.run(
+            g,
+            passable,
+            seeds,
+            f32::INFINITY,
+            Some((cell, margin)),
+            distance,
+        );
     }
 
     /// Cells of the padded copy of a `rows x cols` grid (the size `distance` reaches during a
@@ -103,7 +132,7 @@ impl FastMarching {
         passable: &[bool],
         seeds: &[Seed],
         max_distance: f32,
-        stop_cell: Option<usize>,
+        stop_cell: Option<(usize, f32)>,
         distance: &mut Vec<f32>,
     ) {
         // The march runs on a copy of the grid padded by two blocked cells on every side, so the
@@ -146,7 +175,13 @@ impl FastMarching {
                 .then(a.cmp(&b))
         });
         self.order.dedup();
-        self.march(g.cell, pc, max_distance, stop_cell.map(pad), distance);
+        self.march(
+            g.cell,
+            pc,
+            max_distance,
+            stop_cell.map(|(k, m)| (pad(k), m)),
+            distance,
+        );
         // Only frozen values are final: cells left open (early stop) are reported unreached.
         for r in 0..g.rows {
             let src = &self.known[(r + PAD) * pc + PAD..(r + PAD) * pc + PAD + g.cols];
@@ -155,13 +190,14 @@ impl FastMarching {
         distance.truncate(n);
     }
 
-    /// The march proper on the padded grid (`pc` columns): freezes cells bucket by bucket.
+    /// The march proper on the padded grid (`pc` columns): freezes cells bucket by bucket, up to
+    /// `max_distance`, or until the stop cell is frozen and then `margin` metres farther.
     fn march(
         &mut self,
         h: f32,
         pc: usize,
-        max_distance: f32,
-        stop_cell: Option<usize>,
+        mut max_distance: f32,
+        stop_cell: Option<(usize, f32)>,
         distance: &mut [f32],
     ) {
         self.buckets.resize_with(RING, Vec::new);
@@ -198,8 +234,10 @@ impl FastMarching {
                 }
                 self.known[i] = d;
                 self.state[i] |= FROZEN;
-                if stop_cell == Some(i) {
-                    break 'march;
+                match stop_cell {
+                    Some((k, margin)) if k == i && margin > 0.0 => max_distance = d + margin,
+                    Some((k, _)) if k == i => break 'march,
+                    _ => {}
                 }
                 for j in [i - pc, i + pc, i - 1, i + 1] {
                     if self.state[j] != 0 {
@@ -341,5 +379,34 @@ mod tests {
             &mut d,
         );
         assert!(d[1] == 1.0 && d[2].is_infinite() && d[4].is_infinite());
+    }
+
+    #[test]
+    fn marching_beyond_the_stop_cell_finalises_its_whole_distance_ring() {
+        // A 21 x 21 open grid seeded along its first row: row 10 is all at 1.0 m. Stopping at
+        // one of its cells leaves some of its equals open; a margin of 0.3 m finalises all of
+        // them and the rows nearer than 1.3 m, not those beyond.
+        let g = GridGeometry {
+            origin: Vec2::ZERO,
+            cell: 0.1,
+            rows: 21,
+            cols: 21,
+        };
+        let passable = vec![true; 21 * 21];
+        let seeds: Vec<Seed> = (0..21)
+            .map(|c| Seed {
+                cell: c,
+                distance: 0.0,
+            })
+            .collect();
+        let (mut fm, mut d) = (FastMarching::new(), Vec::new());
+        let stop = 10 * 21 + 10;
+        fm.solve_until(&g, &passable, &seeds, stop, &mut d);
+        assert!((0..21).any(|c| d[10 * 21 + c].is_infinite()));
+        fm.solve_until_beyond(&g, &passable, &seeds, stop, 0.3, &mut d);
+        for c in 0..21 {
+            assert!((d[10 * 21 + c] - 1.0).abs() < 1e-4 && (d[12 * 21 + c] - 1.2).abs() < 1e-4);
+            assert!(d[15 * 21 + c].is_infinite());
+        }
     }
 }

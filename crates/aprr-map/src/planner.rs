@@ -51,6 +51,8 @@ pub struct Planner {
     dilation: DiskDilation,
     is_goal: Vec<u8>,
     marked: Vec<bool>,
+    /// Metres the march goes on beyond the agent's distance (0: it stops at the agent).
+    field_margin_m: f32,
 }
 
 impl Planner {
@@ -58,6 +60,17 @@ impl Planner {
     pub fn new(config: PlannerConfig) -> Self {
         Self {
             config,
+            ..Self::default()
+        }
+    }
+
+    /// A planner whose distance field ([`last_field`](Self::last_field)) is final up to
+    /// `margin_m` metres beyond the agent's distance (a plain planner stops marching at the
+    /// agent, leaving cells as far as the agent unreached); plans are the same.
+    pub fn with_field_margin(config: PlannerConfig, margin_m: f32) -> Self {
+        Self {
+            config,
+            field_margin_m: margin_m,
             ..Self::default()
         }
     }
@@ -131,11 +144,12 @@ impl Planner {
         if self.seeds.is_empty() {
             return no_path;
         }
-        self.fmm.solve_until(
+        self.fmm.solve_until_beyond(
             &wg,
             &self.passable,
             &self.seeds,
             agent_local,
+            self.field_margin_m,
             &mut self.distance,
         );
         let d = self.distance[agent_local];

@@ -592,6 +592,19 @@ impl SemanticMap {
     /// cell_m` to its left (row 0 is farthest ahead, column 0 farthest left). Points outside the
     /// map count 0. Layer values are 0 / 1, so each output is the fraction of points set.
     pub fn egocentric_crop_into(&self, channel: Channel, crop: EgoCrop, out: &mut Vec<f32>) {
+        let layer = self.layer(channel);
+        self.egocentric_sample_into(crop, out, |k| k.map_or(0.0, |k| f32::from(layer[k])));
+    }
+
+    /// The heading-up crop of [`egocentric_crop_into`](Self::egocentric_crop_into) of any
+    /// per-cell value: `value(Some(global cell))` at points on the map, `value(None)` outside it;
+    /// each output cell is the mean over its sample points.
+    pub fn egocentric_sample_into(
+        &self,
+        crop: EgoCrop,
+        out: &mut Vec<f32>,
+        value: impl Fn(Option<usize>) -> f32,
+    ) {
         let EgoCrop {
             size,
             cell_m,
@@ -599,7 +612,6 @@ impl SemanticMap {
         } = crop;
         out.clear();
         out.resize(size * size, 0.0);
-        let layer = self.layer(channel);
         let g = &self.geometry;
         // Everything in map-cell units from here on.
         let (s, c) = self.pose.yaw.sin_cos();
@@ -614,14 +626,13 @@ impl SemanticMap {
             for a in 0..samples {
                 let row_start = centre + ahead * (half - i as f32 - sub(a));
                 for j in 0..size {
-                    let mut sum = 0u32;
+                    let mut sum = 0.0;
                     for b in 0..samples {
                         let q = row_start + left * (half - j as f32 - sub(b));
-                        if q.x >= 0.0 && q.y >= 0.0 && q.x < cols && q.y < rows {
-                            sum += u32::from(layer[g.index(q.y as usize, q.x as usize)]);
-                        }
+                        let inside = q.x >= 0.0 && q.y >= 0.0 && q.x < cols && q.y < rows;
+                        sum += value(inside.then(|| g.index(q.y as usize, q.x as usize)));
                     }
-                    out[i * size + j] += sum as f32 * weight;
+                    out[i * size + j] += sum * weight;
                 }
             }
         }

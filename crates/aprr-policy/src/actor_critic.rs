@@ -3,7 +3,7 @@
 //! goal categories and of the previous action, an LSTM cell, a categorical actor and a critic.
 
 use crate::net_config::{
-    ACTION_IDS, ACTIONS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, conv_output, map_conv_output,
+    ACTION_IDS, ACTIONS, IMAGE_CHANNELS, NetConfig, conv_output, map_conv_output,
 };
 use crate::obs_batch::ObsBatch;
 use aprr_types::{ObjectCategory, ReceptacleCategory};
@@ -111,7 +111,7 @@ impl ActorCritic {
             conv2: conv(c1, c2, 3, 2),
             conv3: conv(c2, c3, 3, 1),
             image_fc: LinearConfig::new(c3 * oh * ow, config.image_features).init(device),
-            map_conv1: with_map.then(|| conv(MAP_CHANNELS, 16, 3, 2)),
+            map_conv1: with_map.then(|| conv(config.map_channels(), 16, 3, 2)),
             map_conv2: with_map.then(|| conv(16, 32, 3, 2)),
             map_fc: with_map
                 .then(|| LinearConfig::new(32 * mo * mo, config.map_features).init(device)),
@@ -143,7 +143,7 @@ impl ActorCritic {
         let mut parts = vec![relu(self.image_fc.forward(x.flatten(1, 3)))];
         if let (Some(c1), Some(c2), Some(fc)) = (&self.map_conv1, &self.map_conv2, &self.map_fc) {
             let m = config.map_size;
-            let map = float_tensor(&obs.map, [n, MAP_CHANNELS, m, m], device);
+            let map = float_tensor(&obs.map, [n, config.map_channels(), m, m], device);
             let x = relu(c2.forward(relu(c1.forward(map))));
             parts.push(relu(fc.forward(x.flatten(1, 3))));
         }

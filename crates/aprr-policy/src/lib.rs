@@ -6,6 +6,7 @@
 mod actor_critic;
 mod checkpoint;
 mod error;
+mod map_fields;
 mod net_config;
 mod obs_batch;
 mod policy;
@@ -19,6 +20,7 @@ pub use checkpoint::{
     save_checkpoint,
 };
 pub use error::{PolicyError, PolicyResult};
+pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, encode_fields};
 pub use net_config::{
     ACTIONS, EGOMOTION_INPUTS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS,
 };

@@ -1,6 +1,7 @@
 //! Sizes of the actor-critic network (SPEC section 6: every size is a config value; the defaults
 //! train on 2 CPU cores, unlike the paper's ResNet18 + 2x512 LSTM).
 
+use crate::map_fields::{FIELD_CHANNELS, FIELD_INPUTS};
 use serde::{Deserialize, Serialize};
 
 /// The network's sizes. Defaults are sized for training on 2 CPU cores.
@@ -41,6 +42,11 @@ pub struct NetConfig {
     /// each input cell the average of 3 x 3 points of its `map_factor` x `map_factor` map cells
     /// (ours; off = the world-aligned crop, each input cell the mean of all its map cells).
     pub map_egocentric: bool,
+    /// Add planner distance fields on the agent's own map (ours; needs the heading-up map):
+    /// two more map channels, the fast-marching distance to the target object seen on a start
+    /// receptacle and to the frontier, each relative to the agent's own distance, and two more
+    /// pose inputs, the agent's distance to each / 5 m (see `map_fields.rs`).
+    pub map_fields: bool,
 }
 
 impl Default for NetConfig {
@@ -60,13 +66,15 @@ impl Default for NetConfig {
             max_depth_m: 5.0,
             egomotion: false,
             map_egocentric: false,
+            map_fields: false,
         }
     }
 }
 
 /// Channels of the image input: depth, target-object mask, start-receptacle mask.
 pub const IMAGE_CHANNELS: usize = 3;
-/// Channels of the map input: obstacle, explored, target object, start receptacle.
+/// Channels of the map input: obstacle, explored, target object, start receptacle (then, with
+/// [`NetConfig::map_fields`], the two distance fields).
 pub const MAP_CHANNELS: usize = 4;
 /// Pose features: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass (then, with
 /// [`NetConfig::egomotion`], the last step's forward and left displacement / 0.25 m).
@@ -84,14 +92,22 @@ impl NetConfig {
         IMAGE_CHANNELS * self.image_height * self.image_width
     }
 
-    /// Values of one pose input: 4, or 6 with egomotion.
+    /// Values of one pose input: 4, plus 2 with egomotion, plus 2 with the map fields.
     pub fn pose_len(&self) -> usize {
-        POSE_INPUTS + if self.egomotion { EGOMOTION_INPUTS } else { 0 }
+        POSE_INPUTS
+            + if self.egomotion { EGOMOTION_INPUTS } else { 0 }
+            + if self.map_fields { FIELD_INPUTS } else { 0 }
     }
 
-    /// Values of one map input, `[4, M, M]` (0 when the map branch is off).
+    /// Channels of the map input: 4, or 6 with the map fields.
+    pub fn map_channels(&self) -> usize {
+        MAP_CHANNELS + if self.map_fields { FIELD_CHANNELS } else { 0 }
+    }
+
+    /// Values of one map input, `[C, M, M]` with C = [`map_channels`](Self::map_channels) (0
+    /// when the map branch is off).
     pub fn map_len(&self) -> usize {
-        MAP_CHANNELS * self.map_size * self.map_size
+        self.map_channels() * self.map_size * self.map_size
     }
 
     /// Checks the sizes, naming the first bad field.
@@ -125,6 +141,13 @@ impl NetConfig {
             return Err(format!(
                 "net.map_size = {} is too small, expected 0 (off) or at least 8",
                 self.map_size
+            ));
+        }
+        if self.map_fields && (self.map_size == 0 || !self.map_egocentric) {
+            return Err(format!(
+                "net.map_fields is on with map_size = {} and map_egocentric = {}, expected a map \
+                 (map_size >= 8) in the agent's frame (map_egocentric = true)",
+                self.map_size, self.map_egocentric
             ));
         }
         if self.max_depth_m.is_nan() || self.max_depth_m <= 0.0 {
@@ -161,6 +184,15 @@ mod tests {
         assert_eq!(conv_output(40, 30), (6, 4));
         assert_eq!(c.image_len(), 3600);
         assert_eq!(map_conv_output(32), 7);
+        let fields = NetConfig {
+            map_size: 32,
+            map_egocentric: true,
+            egomotion: true,
+            map_fields: true,
+            ..NetConfig::default()
+        };
+        fields.validate().unwrap();
+        assert_eq!((fields.map_len(), fields.pose_len()), (6 * 32 * 32, 8));
     }
 
     #[test]
@@ -175,5 +207,11 @@ mod tests {
             ..NetConfig::default()
         };
         assert!(c.validate().unwrap_err().contains("image_height"));
+        let c = NetConfig {
+            map_size: 32,
+            map_fields: true,
+            ..NetConfig::default()
+        };
+        assert!(c.validate().unwrap_err().contains("map_egocentric"));
     }
 }

@@ -1,6 +1,7 @@
 //! A batch of encoded observations in plain vectors (the policy's input, framework-free), and the
 //! encoding of one percept into a batch slot.
 
+use crate::map_fields::{FIELD_INPUTS, encode_fields};
 use crate::net_config::{MAP_CHANNELS, NetConfig};
 use aprr_agent::Percept;
 use aprr_map::{Channel, EgoCrop, SemanticMap};
@@ -15,11 +16,13 @@ pub struct ObsBatch {
     /// `[n, 3, H, W]`: depth / max depth, target-object mask fraction, start-receptacle mask
     /// fraction, each in [0, 1].
     pub image: Vec<f32>,
-    /// `[n, 4, M, M]` (empty when the map branch is off): obstacle, explored, object, start
-    /// receptacle around the agent, fractions of each input cell.
+    /// `[n, C, M, M]` (empty when the map branch is off): obstacle, explored, object, start
+    /// receptacle around the agent, fractions of each input cell (C = 4), then with the map
+    /// fields the object and frontier distance fields in [-1, 1] (C = 6).
     pub map: Vec<f32>,
-    /// `[n, 4]`: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass; `[n, 6]` with
-    /// egomotion: then the last step's forward and left displacement / 0.25 m.
+    /// `[n, 4]`: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass; then with
+    /// egomotion the last step's forward and left displacement / 0.25 m (+2); then with the map
+    /// fields the agent's distance to the object's goal region and to the frontier / 5 m (+2).
     pub pose: Vec<f32>,
     /// `[n]`: target object category index.
     pub object: Vec<i64>,
@@ -79,9 +82,9 @@ impl ObsBatch {
 pub struct ObsSlot<'a> {
     /// `[3, H, W]`.
     pub image: &'a mut [f32],
-    /// `[4, M, M]` (empty when the map branch is off).
+    /// `[C, M, M]` (empty when the map branch is off).
     pub map: &'a mut [f32],
-    /// `[4]` (`[6]` with egomotion).
+    /// `[P]`, P = [`NetConfig::pose_len`].
     pub pose: &'a mut [f32],
     /// Target object, start receptacle, previous action ids.
     pub ids: [&'a mut i64; 3],
@@ -210,6 +213,19 @@ pub fn encode(
     *slot.ids[2] = history.prev_action.map_or(4, |a| a.index() as i64);
     if let Some(map) = map.filter(|_| config.map_size > 0) {
         encode_map(config, map, slot.map);
+        if config.map_fields {
+            let plane = config.map_size * config.map_size;
+            let inputs = &mut slot.pose[config.pose_len() - FIELD_INPUTS..];
+            CROP.with_borrow_mut(|buffer| {
+                encode_fields(
+                    config,
+                    map,
+                    &mut slot.map[MAP_CHANNELS * plane..],
+                    inputs,
+                    buffer,
+                )
+            });
+        }
     }
 }
 
@@ -233,7 +249,7 @@ const MAP_INPUT_CHANNELS: [Channel; MAP_CHANNELS] = [
 ];
 
 /// Sample points per input cell and axis of an egocentric map crop.
-const EGO_SAMPLES: usize = 3;
+pub(crate) const EGO_SAMPLES: usize = 3;
 
 /// The agent-centred map crop, `[4, M, M]`: world-aligned and block-averaged by `map_factor`,
 /// or heading-up with [`NetConfig::map_egocentric`].

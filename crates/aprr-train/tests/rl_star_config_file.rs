@@ -172,6 +172,25 @@ fn the_stop_refresher_differs_from_the_egocentric_map_run_in_its_start_stop_weig
 }
 
 #[test]
+fn the_fields_variant_differs_from_egomap_only_in_its_fields_and_budget() {
+    let f = shipped("rl_star_fields.toml");
+    let m = shipped("rl_star_egomap.toml");
+    assert!(f.net.map_fields && !m.net.map_fields);
+    assert_eq!((f.bc_env_steps, f.total_env_steps), (500_000, 800_000));
+    let mut net = f.net.clone();
+    net.map_fields = false;
+    assert_eq!(
+        TrainConfig {
+            bc_env_steps: m.bc_env_steps,
+            total_env_steps: m.total_env_steps,
+            net,
+            ..f
+        },
+        m
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -1,0 +1,194 @@
+//! Planner distance fields as map inputs (ours, [`NetConfig::map_fields`]): geodesic distances
+//! on the agent's own semantic map (fast marching over the obstacle map dilated as the planner
+//! does, SPEC section 5) to the goal region of the target object seen on a start receptacle, and
+//! to the frontier. Each field becomes a heading-up crop channel relative to the agent's own
+//! distance, and the agent's two distances become pose inputs. They read only the agent's map,
+//! never the simulator.
+
+use crate::net_config::NetConfig;
+use aprr_agent::object_on_start_receptacle;
+use aprr_map::{EgoCrop, GoalSpec, Planner, PlannerConfig, SemanticMap};
+use std::cell::RefCell;
+
+/// Field channels added to the map input.
+pub const FIELD_CHANNELS: usize = 2;
+/// Pose inputs added: the agent's distance to each goal.
+pub const FIELD_INPUTS: usize = 2;
+/// A field difference of this many metres maps to +-1 in the crop channels.
+pub const FIELD_SCALE_M: f32 = 1.0;
+/// An agent distance of this many metres (or more, or no path) maps to 1 in the pose inputs.
+pub const FIELD_RANGE_M: f32 = 5.0;
+/// An object cell counts as on a start receptacle within this distance of one, m (Rule*'s).
+const ON_RECEPTACLE_M: f32 = 0.3;
+/// Frames an object cell must have been seen in to count (Rule*'s: false positives rarely
+/// repeat in one place).
+const MIN_OBJECT_FRAMES: u8 = 2;
+/// The object's goal region, m (home-robot's 0.5).
+const OBJECT_RADIUS_M: f32 = 0.5;
+
+/// The goals of the two fields, in channel order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FieldGoal {
+    Object,
+    Frontier,
+}
+
+/// A planner and a goal-cell buffer per thread, reused between calls.
+struct FieldPlanner {
+    planner: Planner,
+    cells: Vec<usize>,
+}
+
+thread_local! {
+    static FIELDS: RefCell<FieldPlanner> = RefCell::new(FieldPlanner {
+        planner: Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M),
+        cells: Vec::new(),
+    });
+}
+
+/// Writes the two field channels `[2, M, M]` into `channels` and the agent's two distances into
+/// `inputs` (`[2]`, distance / 5 m clipped to 1). Channel value at a point: (agent's distance -
+/// the point's) / 1 m clipped to [-1, 1], so the way to the goal reads positive; -1 where the
+/// goal is farther than from the agent, unreachable or off the map; all 0 when the map holds no
+/// such goal. `buffer` is scratch space.
+pub fn encode_fields(
+    config: &NetConfig,
+    map: &SemanticMap,
+    channels: &mut [f32],
+    inputs: &mut [f32],
+    buffer: &mut Vec<f32>,
+) {
+    let plane = config.map_size * config.map_size;
+    let crop = EgoCrop {
+        size: config.map_size,
+        cell_m: config.map_factor as f32 * map.geometry().cell,
+        samples: crate::obs_batch::EGO_SAMPLES,
+    };
+    FIELDS.with_borrow_mut(|f| {
+        for (k, goal) in [FieldGoal::Object, FieldGoal::Frontier]
+            .into_iter()
+            .enumerate()
+        {
+            let out = &mut channels[k * plane..(k + 1) * plane];
+            inputs[k] = f.field(map, goal, crop, out, buffer);
+        }
+    });
+}
+
+impl FieldPlanner {
+    /// One field into `out`; returns the pose input.
+    fn field(
+        &mut self,
+        map: &SemanticMap,
+        goal: FieldGoal,
+        crop: EgoCrop,
+        out: &mut [f32],
+        buffer: &mut Vec<f32>,
+    ) -> f32 {
+        let radius_m = match goal {
+            FieldGoal::Object => {
+                let reach = (ON_RECEPTACLE_M / map.geometry().cell).round() as usize;
+                object_on_start_receptacle(map, reach, MIN_OBJECT_FRAMES, &mut self.cells);
+                OBJECT_RADIUS_M
+            }
+            FieldGoal::Frontier => {
+                map.frontier(&mut self.cells);
+                0.0
+            }
+        };
+        if self.cells.is_empty() {
+            out.fill(0.0);
+            return 1.0;
+        }
+        let spec = GoalSpec {
+            cells: &self.cells,
+            radius_m,
+        };
+        let config = self.planner.config().clone();
+        let mut plan = self.planner.plan(map, &spec, config.dilation_cells);
+        if plan.no_path {
+            plan = self.planner.plan(map, &spec, config.replan_dilation_cells);
+        }
+        if plan.no_path {
+            out.fill(-1.0);
+            return 1.0;
+        }
+        let here = plan.distance_m;
+        let (field, [r0, c0, r1, c1]) = self.planner.last_field();
+        let cols = map.geometry().cols;
+        let window_cols = c1 - c0 + 1;
+        map.egocentric_sample_into(crop, buffer, |cell| {
+            let Some(k) = cell else { return -1.0 };
+            let (r, c) = (k / cols, k % cols);
+            if r < r0 || r > r1 || c < c0 || c > c1 {
+                return -1.0;
+            }
+            let d = field[(r - r0) * window_cols + (c - c0)];
+            if d.is_finite() {
+                ((here - d) / FIELD_SCALE_M).clamp(-1.0, 1.0)
+            } else {
+                -1.0
+            }
+        });
+        out.copy_from_slice(buffer);
+        (here / FIELD_RANGE_M).min(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aprr_map::{Channel, MapConfig};
+    use glam::Vec2;
+
+    /// A map explored over x in [-3, 1.5] m, y in [-3, 3] m, the agent at the origin facing +x:
+    /// the nearest frontier lies 1.5 m ahead.
+    fn explored_box() -> SemanticMap {
+        let mut map = SemanticMap::new(MapConfig::default()).unwrap();
+        for i in 0..90 {
+            for j in 0..120 {
+                let p = Vec2::new(
+                    -3.0 + 0.05 * i as f32 + 0.025,
+                    -3.0 + 0.05 * j as f32 + 0.025,
+                );
+                let k = map.cell_index(p).unwrap();
+                map.layer_mut(Channel::Explored)[k] = 1;
+                map.touch_cell(k);
+            }
+        }
+        map
+    }
+
+    #[test]
+    fn the_frontier_field_points_the_way_and_no_object_reads_zero() {
+        let config = NetConfig {
+            map_size: 16,
+            map_factor: 5,
+            map_egocentric: true,
+            map_fields: true,
+            ..NetConfig::default()
+        };
+        let map = explored_box();
+        let plane = 16 * 16;
+        let (mut channels, mut inputs) = (vec![9.0; 2 * plane], [9.0; 2]);
+        encode_fields(&config, &map, &mut channels, &mut inputs, &mut Vec::new());
+        // No object seen: its channel is all 0 and its distance input 1.
+        assert!(channels[..plane].iter().all(|&v| v == 0.0));
+        assert_eq!(inputs[0], 1.0);
+        // The frontier is ~1.5 m ahead.
+        assert!((inputs[1] - 1.5 / FIELD_RANGE_M).abs() < 0.03, "{inputs:?}");
+        let frontier = &channels[plane..];
+        let at = |i: usize, j: usize| frontier[i * 16 + j];
+        // The cell ahead of the agent is downhill (positive), the one behind uphill (negative),
+        // and the cell 1 m ahead reads about +1.
+        assert!(
+            at(7, 7) > 0.1 && at(7, 8) > 0.1,
+            "{} {}",
+            at(7, 7),
+            at(7, 8)
+        );
+        assert!(at(8, 7) < 0.0 && at(8, 8) < 0.0);
+        assert!(at(4, 7) > 0.8, "{}", at(4, 7));
+        assert!(frontier.iter().all(|v| (-1.0..=1.0).contains(v)));
+    }
+}

@@ -21,8 +21,8 @@ pub struct Args {
     #[arg(long, default_value = "models/rl_star.safetensors")]
     checkpoint: PathBuf,
     /// How RL* picks actions: `sample` (habitat-baselines), `greedy`, `stop-when-likely` (STOP
-    /// only when most probable, moves sampled) or `stop-above:P` (STOP when its probability is
-    /// at least P, moves sampled).
+    /// only when most probable, moves sampled), `stop-above:P` (STOP when its probability is
+    /// at least P, moves sampled) or `greedy-stop-above:P` (the same, the most probable move).
     #[arg(long, default_value = "sample")]
     rl_actions: String,
     /// Perception: `gt`, `sim-detector` or `onnx`.

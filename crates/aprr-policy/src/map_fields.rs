@@ -1,19 +1,20 @@
 //! Planner distance fields as map inputs (ours, [`NetConfig::map_fields`]): geodesic distances
 //! on the agent's own semantic map (fast marching over the obstacle map dilated as the planner
-//! does, SPEC section 5) to the goal region of the target object seen on a start receptacle, and
-//! to the frontier. Each field becomes a heading-up crop channel relative to the agent's own
-//! distance, and the agent's two distances become pose inputs. They read only the agent's map,
-//! never the simulator.
+//! does, SPEC section 5) to the goal region of the target object seen on a start receptacle, to
+//! the start receptacles the agent has not yet been close to, and to the frontier: the three
+//! kinds of goal Rule* ranks. Each field becomes a heading-up crop channel relative to the
+//! agent's own distance, and the agent's three distances become pose inputs. They read only the
+//! agent's map, never the simulator.
 
 use crate::net_config::NetConfig;
-use aprr_agent::object_on_start_receptacle;
+use aprr_agent::{object_on_start_receptacle, start_receptacles_not_close};
 use aprr_map::{EgoCrop, GoalSpec, Planner, PlannerConfig, SemanticMap};
 use std::cell::RefCell;
 
 /// Field channels added to the map input.
-pub const FIELD_CHANNELS: usize = 2;
+pub const FIELD_CHANNELS: usize = 3;
 /// Pose inputs added: the agent's distance to each goal.
-pub const FIELD_INPUTS: usize = 2;
+pub const FIELD_INPUTS: usize = 3;
 /// A field difference of this many metres maps to +-1 in the crop channels.
 pub const FIELD_SCALE_M: f32 = 1.0;
 /// An agent distance of this many metres (or more, or no path) maps to 1 in the pose inputs.
@@ -25,11 +26,14 @@ const ON_RECEPTACLE_M: f32 = 0.3;
 const MIN_OBJECT_FRAMES: u8 = 2;
 /// The object's goal region, m (home-robot's 0.5).
 const OBJECT_RADIUS_M: f32 = 0.5;
+/// A start receptacle's goal region, m (Rule*'s 0.8).
+const RECEPTACLE_RADIUS_M: f32 = 0.8;
 
 /// The goals of the two fields, in channel order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FieldGoal {
     Object,
+    Receptacle,
     Frontier,
 }
 
@@ -37,17 +41,20 @@ enum FieldGoal {
 struct FieldPlanner {
     planner: Planner,
     cells: Vec<usize>,
+    /// No cell is blacklisted (Rule*'s blacklist is its own memory, not the map's).
+    no_blacklist: Vec<u8>,
 }
 
 thread_local! {
     static FIELDS: RefCell<FieldPlanner> = RefCell::new(FieldPlanner {
         planner: Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M),
         cells: Vec::new(),
+        no_blacklist: Vec::new(),
     });
 }
 
-/// Writes the two field channels `[2, M, M]` into `channels` and the agent's two distances into
-/// `inputs` (`[2]`, distance / 5 m clipped to 1). Channel value at a point: (agent's distance -
+/// Writes the three field channels `[3, M, M]` (object, receptacle, frontier) into `channels`
+/// and the agent's three distances into `inputs` (`[3]`, distance / 5 m clipped to 1). Channel value at a point: (agent's distance -
 /// the point's) / 1 m clipped to [-1, 1], so the way to the goal reads positive; -1 where the
 /// goal is farther than from the agent, unreachable or off the map; all 0 when the map holds no
 /// such goal. `buffer` is scratch space.
@@ -65,10 +72,12 @@ pub fn encode_fields(
         samples: crate::obs_batch::EGO_SAMPLES,
     };
     FIELDS.with_borrow_mut(|f| {
-        for (k, goal) in [FieldGoal::Object, FieldGoal::Frontier]
-            .into_iter()
-            .enumerate()
-        {
+        let goals = [
+            FieldGoal::Object,
+            FieldGoal::Receptacle,
+            FieldGoal::Frontier,
+        ];
+        for (k, goal) in goals.into_iter().enumerate() {
             let out = &mut channels[k * plane..(k + 1) * plane];
             inputs[k] = f.field(map, goal, crop, out, buffer);
         }
@@ -90,6 +99,12 @@ impl FieldPlanner {
                 let reach = (ON_RECEPTACLE_M / map.geometry().cell).round() as usize;
                 object_on_start_receptacle(map, reach, MIN_OBJECT_FRAMES, &mut self.cells);
                 OBJECT_RADIUS_M
+            }
+            FieldGoal::Receptacle => {
+                let n = map.geometry().len();
+                self.no_blacklist.resize(n, 0);
+                start_receptacles_not_close(map, &self.no_blacklist, &mut self.cells);
+                RECEPTACLE_RADIUS_M
             }
             FieldGoal::Frontier => {
                 map.frontier(&mut self.cells);
@@ -160,7 +175,7 @@ mod tests {
     }
 
     #[test]
-    fn the_frontier_field_points_the_way_and_no_object_reads_zero() {
+    fn the_frontier_field_points_the_way_and_unseen_goals_read_zero() {
         let config = NetConfig {
             map_size: 16,
             map_factor: 5,
@@ -170,14 +185,14 @@ mod tests {
         };
         let map = explored_box();
         let plane = 16 * 16;
-        let (mut channels, mut inputs) = (vec![9.0; 2 * plane], [9.0; 2]);
+        let (mut channels, mut inputs) = (vec![9.0; 3 * plane], [9.0; 3]);
         encode_fields(&config, &map, &mut channels, &mut inputs, &mut Vec::new());
-        // No object seen: its channel is all 0 and its distance input 1.
-        assert!(channels[..plane].iter().all(|&v| v == 0.0));
-        assert_eq!(inputs[0], 1.0);
+        // No object or receptacle seen: their channels are all 0 and their distance inputs 1.
+        assert!(channels[..2 * plane].iter().all(|&v| v == 0.0));
+        assert_eq!(inputs[..2], [1.0, 1.0]);
         // The frontier is ~1.5 m ahead.
-        assert!((inputs[1] - 1.5 / FIELD_RANGE_M).abs() < 0.03, "{inputs:?}");
-        let frontier = &channels[plane..];
+        assert!((inputs[2] - 1.5 / FIELD_RANGE_M).abs() < 0.03, "{inputs:?}");
+        let frontier = &channels[2 * plane..];
         let at = |i: usize, j: usize| frontier[i * 16 + j];
         // The cell ahead of the agent is downhill (positive), the one behind uphill (negative),
         // and the cell 1 m ahead reads about +1.

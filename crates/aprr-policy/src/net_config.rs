@@ -43,9 +43,10 @@ pub struct NetConfig {
     /// (ours; off = the world-aligned crop, each input cell the mean of all its map cells).
     pub map_egocentric: bool,
     /// Add planner distance fields on the agent's own map (ours; needs the heading-up map):
-    /// two more map channels, the fast-marching distance to the target object seen on a start
-    /// receptacle and to the frontier, each relative to the agent's own distance, and two more
-    /// pose inputs, the agent's distance to each / 5 m (see `map_fields.rs`).
+    /// three more map channels, the fast-marching distance to the target object seen on a start
+    /// receptacle, to the start receptacles not yet been close to and to the frontier, each
+    /// relative to the agent's own distance, and three more pose inputs, the agent's distance to
+    /// each / 5 m (see `map_fields.rs`).
     pub map_fields: bool,
 }
 
@@ -74,7 +75,7 @@ impl Default for NetConfig {
 /// Channels of the image input: depth, target-object mask, start-receptacle mask.
 pub const IMAGE_CHANNELS: usize = 3;
 /// Channels of the map input: obstacle, explored, target object, start receptacle (then, with
-/// [`NetConfig::map_fields`], the two distance fields).
+/// [`NetConfig::map_fields`], the three distance fields).
 pub const MAP_CHANNELS: usize = 4;
 /// Pose features: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass (then, with
 /// [`NetConfig::egomotion`], the last step's forward and left displacement / 0.25 m).
@@ -92,14 +93,14 @@ impl NetConfig {
         IMAGE_CHANNELS * self.image_height * self.image_width
     }
 
-    /// Values of one pose input: 4, plus 2 with egomotion, plus 2 with the map fields.
+    /// Values of one pose input: 4, plus 2 with egomotion, plus 3 with the map fields.
     pub fn pose_len(&self) -> usize {
         POSE_INPUTS
             + if self.egomotion { EGOMOTION_INPUTS } else { 0 }
             + if self.map_fields { FIELD_INPUTS } else { 0 }
     }
 
-    /// Channels of the map input: 4, or 6 with the map fields.
+    /// Channels of the map input: 4, or 7 with the map fields.
     pub fn map_channels(&self) -> usize {
         MAP_CHANNELS + if self.map_fields { FIELD_CHANNELS } else { 0 }
     }
@@ -192,7 +193,7 @@ mod tests {
             ..NetConfig::default()
         };
         fields.validate().unwrap();
-        assert_eq!((fields.map_len(), fields.pose_len()), (6 * 32 * 32, 8));
+        assert_eq!((fields.map_len(), fields.pose_len()), (7 * 32 * 32, 9));
     }
 
     #[test]

@@ -18,11 +18,12 @@ pub struct ObsBatch {
     pub image: Vec<f32>,
     /// `[n, C, M, M]` (empty when the map branch is off): obstacle, explored, object, start
     /// receptacle around the agent, fractions of each input cell (C = 4), then with the map
-    /// fields the object and frontier distance fields in [-1, 1] (C = 6).
+    /// fields the object, receptacle and frontier distance fields in [-1, 1] (C = 7).
     pub map: Vec<f32>,
     /// `[n, 4]`: GPS forward / 10 m, GPS left / 10 m, sin and cos of the compass; then with
     /// egomotion the last step's forward and left displacement / 0.25 m (+2); then with the map
-    /// fields the agent's distance to the object's goal region and to the frontier / 5 m (+2).
+    /// fields the agent's distance to the object, receptacle and frontier goal regions / 5 m
+    /// (+3).
     pub pose: Vec<f32>,
     /// `[n]`: target object category index.
     pub object: Vec<i64>,

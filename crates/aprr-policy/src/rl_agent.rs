@@ -32,6 +32,9 @@ pub enum ActionSelection {
     /// STOP when its probability is at least the given value, otherwise a move sampled as in
     /// [`StopWhenLikely`](Self::StopWhenLikely) (ours; `stop-above:0.2` on the command line).
     StopAbove(f32),
+    /// STOP when its probability is at least the given value, otherwise the most probable move
+    /// (ours; `greedy-stop-above:0.2` on the command line): no sampling noise in the moves.
+    GreedyStopAbove(f32),
 }
 
 impl std::str::FromStr for ActionSelection {
@@ -42,13 +45,24 @@ impl std::str::FromStr for ActionSelection {
             "sample" => Ok(Self::Sample),
             "greedy" => Ok(Self::Greedy),
             "stop-when-likely" => Ok(Self::StopWhenLikely),
-            _ => match s.strip_prefix("stop-above:").map(str::parse::<f32>) {
-                Some(Ok(p)) if (0.0..=1.0).contains(&p) => Ok(Self::StopAbove(p)),
-                _ => Err(format!(
-                    "unknown action selection `{s}`, expected `sample`, `greedy`, \
-                     `stop-when-likely` or `stop-above:P` with P in [0, 1]"
-                )),
-            },
+            _ => {
+                let threshold = |prefix: &str| {
+                    s.strip_prefix(prefix)
+                        .and_then(|p| p.parse::<f32>().ok())
+                        .filter(|p| (0.0..=1.0).contains(p))
+                };
+                if let Some(p) = threshold("stop-above:") {
+                    Ok(Self::StopAbove(p))
+                } else if let Some(p) = threshold("greedy-stop-above:") {
+                    Ok(Self::GreedyStopAbove(p))
+                } else {
+                    Err(format!(
+                        "unknown action selection `{s}`, expected `sample`, `greedy`, \
+                         `stop-when-likely`, `stop-above:P` or `greedy-stop-above:P` with P \
+                         in [0, 1]"
+                    ))
+                }
+            }
         }
     }
 }
@@ -176,6 +190,11 @@ pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng
         ActionSelection::Sample => sample_index(p, rng.random::<f32>()),
         ActionSelection::StopWhenLikely => stop_or_move(p, greedy == stop, rng),
         ActionSelection::StopAbove(threshold) => stop_or_move(p, p[stop] >= threshold, rng),
+        ActionSelection::GreedyStopAbove(threshold) if p[stop] >= threshold => stop,
+        ActionSelection::GreedyStopAbove(_) => (0..ACTIONS)
+            .filter(|&a| a != stop)
+            .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
+            .unwrap_or(0),
     };
     Action::from_index(i).unwrap_or(Action::Stop)
 }
@@ -237,6 +256,10 @@ mod tests {
         };
         assert_eq!(above(0.3), Action::Stop);
         assert_ne!(above(0.31), Action::Stop);
+        let greedy_above = |t| choose(&p, ActionSelection::GreedyStopAbove(t), &mut rng.clone());
+        assert_eq!(greedy_above(0.3), Action::Stop);
+        // Below the threshold, the most probable move, every time.
+        assert_eq!(greedy_above(0.5), Action::from_index(1).unwrap());
         let sampled = (0..3000)
             .filter(|_| choose(&unlikely, ActionSelection::Sample, &mut rng) == Action::Stop)
             .count();
@@ -250,6 +273,11 @@ mod tests {
             "stop-when-likely".parse(),
             Ok(ActionSelection::StopWhenLikely)
         );
+        assert_eq!(
+            "greedy-stop-above:0.25".parse(),
+            Ok(ActionSelection::GreedyStopAbove(0.25))
+        );
+        assert!("greedy-stop-above:2".parse::<ActionSelection>().is_err());
         assert!(
             "argmax"
                 .parse::<ActionSelection>()

@@ -176,7 +176,7 @@ fn the_fields_variant_differs_from_egomap_only_in_its_fields_and_budget() {
     let f = shipped("rl_star_fields.toml");
     let m = shipped("rl_star_egomap.toml");
     assert!(f.net.map_fields && !m.net.map_fields);
-    assert_eq!((f.bc_env_steps, f.total_env_steps), (500_000, 800_000));
+    assert_eq!((f.bc_env_steps, f.total_env_steps), (400_000, 400_000));
     let mut net = f.net.clone();
     net.map_fields = false;
     assert_eq!(

@@ -191,6 +191,28 @@ fn the_fields_variant_differs_from_egomap_only_in_its_fields_and_budget() {
 }
 
 #[test]
+fn the_fields_stop_refresher_differs_from_fields_only_in_its_start_stop_weight_and_budget() {
+    let s = shipped("rl_star_fields_stop.toml");
+    let f = shipped("rl_star_fields.toml");
+    assert_eq!((s.bc_env_steps, s.total_env_steps), (100_000, 100_000));
+    assert_eq!(s.bc_stop_weight, 4.0);
+    let weights = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(&s.init_weights);
+    assert!(weights.is_file(), "{}", weights.display());
+    assert_eq!(
+        TrainConfig {
+            bc_env_steps: f.bc_env_steps,
+            total_env_steps: f.total_env_steps,
+            bc_stop_weight: f.bc_stop_weight,
+            init_weights: f.init_weights.clone(),
+            ..s
+        },
+        f
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

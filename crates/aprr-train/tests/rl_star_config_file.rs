@@ -149,11 +149,10 @@ fn the_egocentric_map_variant_differs_from_the_egomotion_one_only_in_its_map() {
     assert_eq!(TrainConfig { net, ..m }, e);
 }
 
-#[test]
-fn the_stop_refresher_differs_from_the_egocentric_map_run_in_its_start_stop_weight_and_budget() {
-    let s = shipped("rl_star_egomap_stop.toml");
-    let m = shipped("rl_star_egomap.toml");
-    assert_eq!((s.bc_env_steps, s.total_env_steps), (300_000, 300_000));
+/// Checks that the refresher `s` starts from committed weights, clones `steps` steps with STOP
+/// labels x4, and otherwise equals `base`.
+fn assert_stop_refresher_of(s: TrainConfig, base: TrainConfig, steps: u64) {
+    assert_eq!((s.bc_env_steps, s.total_env_steps), (steps, steps));
     assert_eq!(s.bc_stop_weight, 4.0);
     let weights = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")
@@ -161,13 +160,22 @@ fn the_stop_refresher_differs_from_the_egocentric_map_run_in_its_start_stop_weig
     assert!(weights.is_file(), "{}", weights.display());
     assert_eq!(
         TrainConfig {
-            bc_env_steps: m.bc_env_steps,
-            total_env_steps: m.total_env_steps,
-            bc_stop_weight: m.bc_stop_weight,
-            init_weights: m.init_weights.clone(),
+            bc_env_steps: base.bc_env_steps,
+            total_env_steps: base.total_env_steps,
+            bc_stop_weight: base.bc_stop_weight,
+            init_weights: base.init_weights.clone(),
             ..s
         },
-        m
+        base
+    );
+}
+
+#[test]
+fn the_stop_refresher_differs_from_the_egocentric_map_run_in_its_start_stop_weight_and_budget() {
+    assert_stop_refresher_of(
+        shipped("rl_star_egomap_stop.toml"),
+        shipped("rl_star_egomap.toml"),
+        300_000,
     );
 }
 
@@ -192,23 +200,10 @@ fn the_fields_variant_differs_from_egomap_only_in_its_fields_and_budget() {
 
 #[test]
 fn the_fields_stop_refresher_differs_from_fields_only_in_its_start_stop_weight_and_budget() {
-    let s = shipped("rl_star_fields_stop.toml");
-    let f = shipped("rl_star_fields.toml");
-    assert_eq!((s.bc_env_steps, s.total_env_steps), (100_000, 100_000));
-    assert_eq!(s.bc_stop_weight, 4.0);
-    let weights = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(&s.init_weights);
-    assert!(weights.is_file(), "{}", weights.display());
-    assert_eq!(
-        TrainConfig {
-            bc_env_steps: f.bc_env_steps,
-            total_env_steps: f.total_env_steps,
-            bc_stop_weight: f.bc_stop_weight,
-            init_weights: f.init_weights.clone(),
-            ..s
-        },
-        f
+    assert_stop_refresher_of(
+        shipped("rl_star_fields_stop.toml"),
+        shipped("rl_star_fields.toml"),
+        100_000,
     );
 }
 

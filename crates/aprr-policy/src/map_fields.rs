@@ -54,10 +54,10 @@ thread_local! {
 }
 
 /// Writes the three field channels `[3, M, M]` (object, receptacle, frontier) into `channels`
-/// and the agent's three distances into `inputs` (`[3]`, distance / 5 m clipped to 1). Channel value at a point: (agent's distance -
-/// the point's) / 1 m clipped to [-1, 1], so the way to the goal reads positive; -1 where the
-/// goal is farther than from the agent, unreachable or off the map; all 0 when the map holds no
-/// such goal. `buffer` is scratch space.
+/// and the agent's three distances into `inputs` (`[3]`, distance / 5 m clipped to 1). Channel
+/// value at a point: (agent's distance - the point's) / 1 m clipped to [-1, 1], so the way to the
+/// goal reads positive; -1 where the goal is farther than from the agent, unreachable or off the
+/// map; all 0 when the map holds no such goal. `buffer` is scratch space.
 pub fn encode_fields(
     config: &NetConfig,
     map: &SemanticMap,

@@ -66,11 +66,7 @@ pub fn encode_fields(
     buffer: &mut Vec<f32>,
 ) {
     let plane = config.map_size * config.map_size;
-    let crop = EgoCrop {
-        size: config.map_size,
-        cell_m: config.map_factor as f32 * map.geometry().cell,
-        samples: crate::obs_batch::EGO_SAMPLES,
-    };
+    let crop = crate::obs_batch::ego_crop(config, map);
     FIELDS.with_borrow_mut(|f| {
         let goals = [
             FieldGoal::Object,

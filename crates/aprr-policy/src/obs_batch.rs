@@ -250,7 +250,16 @@ const MAP_INPUT_CHANNELS: [Channel; MAP_CHANNELS] = [
 ];
 
 /// Sample points per input cell and axis of an egocentric map crop.
-pub(crate) const EGO_SAMPLES: usize = 3;
+const EGO_SAMPLES: usize = 3;
+
+/// The heading-up crop of the map input: `map_size` cells of `map_factor` map cells each.
+pub(crate) fn ego_crop(config: &NetConfig, map: &SemanticMap) -> EgoCrop {
+    EgoCrop {
+        size: config.map_size,
+        cell_m: config.map_factor as f32 * map.geometry().cell,
+        samples: EGO_SAMPLES,
+    }
+}
 
 /// The agent-centred map crop, `[4, M, M]`: world-aligned and block-averaged by `map_factor`,
 /// or heading-up with [`NetConfig::map_egocentric`].
@@ -279,11 +288,7 @@ fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
 /// The heading-up map crop of `map_size` cells of `map_factor` map cells each: `[4, M, M]`.
 fn encode_egocentric_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
     let plane = config.map_size * config.map_size;
-    let crop = EgoCrop {
-        size: config.map_size,
-        cell_m: config.map_factor as f32 * map.geometry().cell,
-        samples: EGO_SAMPLES,
-    };
+    let crop = ego_crop(config, map);
     CROP.with_borrow_mut(|buffer| {
         for (k, ch) in MAP_INPUT_CHANNELS.into_iter().enumerate() {
             map.egocentric_crop_into(ch, crop, buffer);

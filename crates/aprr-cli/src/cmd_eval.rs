@@ -20,10 +20,13 @@ pub struct Args {
     /// The RL agent's checkpoint (safetensors), for `--agent rl`.
     #[arg(long, default_value = "models/rl_star.safetensors")]
     checkpoint: PathBuf,
-    /// How RL* picks actions: `sample` (habitat-baselines), `greedy`, `stop-when-likely` (STOP
+    /// How RL* picks actions: `auto` (`stop-head:0.5` for a network with a STOP head, else
+    /// `sample`), `sample` (habitat-baselines), `greedy`, `stop-when-likely` (STOP
     /// only when most probable, moves sampled), `stop-above:P` (STOP when its probability is
-    /// at least P, moves sampled) or `greedy-stop-above:P` (the same, the most probable move).
-    #[arg(long, default_value = "sample")]
+    /// at least P, moves sampled), `greedy-stop-above:P` (the same, the most probable move),
+    /// `stop-head:P` (STOP when the network's STOP head gives a success probability of at
+    /// least P, moves sampled) or `never-stop` (moves only).
+    #[arg(long, default_value = "auto")]
     rl_actions: String,
     /// Perception: `gt`, `sim-detector` or `onnx`.
     #[arg(long, default_value = "gt")]

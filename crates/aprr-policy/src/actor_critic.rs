@@ -1,11 +1,13 @@
 //! The actor-critic network (SPEC section 6, paper Fig. 3's feature encoder): a CNN over depth +
 //! goal masks, an optional CNN over the agent-centred map, an MLP over the pose, embeddings of the
-//! goal categories and of the previous action, an LSTM cell, a categorical actor and a critic.
+//! goal categories and of the previous action, an LSTM cell, a categorical actor and a critic;
+//! optionally a separate STOP classifier ([`StopHead`]).
 
 use crate::net_config::{
     ACTION_IDS, ACTIONS, IMAGE_CHANNELS, NetConfig, conv_output, map_conv_output,
 };
 use crate::obs_batch::ObsBatch;
+use crate::stop_head::StopHead;
 use aprr_types::{ObjectCategory, ReceptacleCategory};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Embedding, EmbeddingConfig, Linear, LinearConfig};
@@ -40,13 +42,18 @@ impl LstmState {
     }
 }
 
-/// What one forward pass gives: `logits [n, 4]`, `values [n]` and the next state.
+/// What one forward pass gives: `logits [n, 4]`, `values [n]` and, from a network with a STOP
+/// head, its logits `[n]`.
 #[derive(Clone, Debug)]
 pub struct ActorCriticOutput {
     /// Unnormalised action scores `[n, 4]` (order of [`aprr_types::Action::ALL`]).
     pub logits: Tensor<2>,
     /// State values `[n]`.
     pub values: Tensor<1>,
+    /// The STOP head's logits `[n]` (log-odds that a STOP now succeeds), when it has one and
+    /// the pass computed them ([`step`](ActorCritic::step) does, [`heads`](ActorCritic::heads)
+    /// does not).
+    pub stop_logits: Option<Tensor<1>>,
 }
 
 /// The network.
@@ -67,6 +74,7 @@ pub struct ActorCritic {
     lstm_hidden: Linear,
     actor: Linear,
     critic: Linear,
+    stop_head: Option<StopHead>,
 }
 
 /// Serialises initialisations: burn's generator is seeded per device (possibly process wide), so
@@ -129,6 +137,7 @@ impl ActorCritic {
             lstm_hidden: LinearConfig::new(h, 4 * h).with_bias(false).init(device),
             actor: LinearConfig::new(h, ACTIONS).init(device),
             critic: LinearConfig::new(h, 1).init(device),
+            stop_head: (config.stop_head > 0).then(|| StopHead::new(config, features, device)),
         }
     }
 
@@ -173,11 +182,29 @@ impl ActorCritic {
     pub fn heads(&self, h: Tensor<2>) -> ActorCriticOutput {
         let logits = self.actor.forward(h.clone());
         let values = self.critic.forward(h).flatten(0, 1);
-        ActorCriticOutput { logits, values }
+        ActorCriticOutput {
+            logits,
+            values,
+            stop_logits: None,
+        }
     }
 
-    /// One step for `n` environments: features, LSTM (state zeroed where `keep` is 0), heads.
-    /// `keep` is `[n]` of 0/1.
+    /// The STOP head's logits `[n]` on features `[n, F]` and hidden states `[n, hidden]` of the
+    /// observations `obs` (`None` without a head). Gradients reach the head only.
+    pub fn stop_logits(
+        &self,
+        config: &NetConfig,
+        obs: &ObsBatch,
+        features: Tensor<2>,
+        h: Tensor<2>,
+        device: &Device,
+    ) -> Option<Tensor<1>> {
+        let head = self.stop_head.as_ref()?;
+        Some(head.forward(config, obs, features, h, device))
+    }
+
+    /// One step for `n` environments: features, LSTM (state zeroed where `keep` is 0), heads
+    /// (the STOP head's too, when there is one). `keep` is `[n]` of 0/1.
     pub fn step(
         &self,
         config: &NetConfig,
@@ -188,8 +215,10 @@ impl ActorCritic {
     ) -> (ActorCriticOutput, LstmState) {
         let x = self.features(config, obs, device);
         let keep = float_tensor(keep, [obs.n, 1], device);
-        let state = self.lstm_step(x, state.masked(keep));
-        (self.heads(state.h.clone()), state)
+        let state = self.lstm_step(x.clone(), state.masked(keep));
+        let mut out = self.heads(state.h.clone());
+        out.stop_logits = self.stop_logits(config, obs, x, state.h.clone(), device);
+        (out, state)
     }
 
     /// The LSTM's hidden states `[t * n, hidden]` over a whole rollout of `t` steps of `n`
@@ -205,6 +234,21 @@ impl ActorCritic {
         t: usize,
         device: &Device,
     ) -> Tensor<2> {
+        self.sequence_features_hidden(config, obs, state, keep, t, device)
+            .1
+    }
+
+    /// As [`sequence_hidden`](Self::sequence_hidden), with the features `[t * n, F]` the LSTM
+    /// read (for the STOP head).
+    pub fn sequence_features_hidden(
+        &self,
+        config: &NetConfig,
+        obs: &ObsBatch,
+        state: LstmState,
+        keep: &[f32],
+        t: usize,
+        device: &Device,
+    ) -> (Tensor<2>, Tensor<2>) {
         let n = obs.n / t;
         let x = self.features(config, obs, device);
         let keep = float_tensor(keep, [t * n, 1], device);
@@ -216,7 +260,7 @@ impl ActorCritic {
             state = self.lstm_step(xs, state.masked(ks));
             hs.push(state.h.clone());
         }
-        Tensor::cat(hs, 0)
+        (x, Tensor::cat(hs, 0))
     }
 }
 

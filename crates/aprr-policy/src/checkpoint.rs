@@ -64,6 +64,31 @@ pub fn load_checkpoint(
     Ok((model, meta))
 }
 
+/// Loads the weights of the checkpoint at `path` into `model`, a network of config `net` that
+/// may differ from the checkpoint's in the STOP head only ([`NetConfig::same_trunk`]): a head
+/// the checkpoint lacks keeps `model`'s weights (a STOP head trained on top of a finished
+/// policy).
+pub fn load_trunk_weights(
+    path: &Path,
+    model: &mut ActorCritic,
+    net: &NetConfig,
+) -> PolicyResult<CheckpointMeta> {
+    let meta = read_meta(path)?;
+    if !meta.net.same_trunk(net) {
+        return Err(bad(
+            path,
+            "its net_config differs from this network's beyond stop_head".to_string(),
+        ));
+    }
+    let mut store = SafetensorsStore::from_file(path)
+        .validate(true)
+        .allow_partial(meta.net.stop_head != net.stop_head);
+    model
+        .load_from(&mut store)
+        .map_err(|e| bad(path, format!("weights do not fit net_config: {e}")))?;
+    Ok(meta)
+}
+
 /// Reads and checks the metadata of a checkpoint without its weights.
 pub fn read_meta(path: &Path) -> PolicyResult<CheckpointMeta> {
     let m = read_header_metadata(path)?;

@@ -48,6 +48,11 @@ pub struct NetConfig {
     /// relative to the agent's own distance, and three more pose inputs, the agent's distance to
     /// each / 5 m (see `map_fields.rs`).
     pub map_fields: bool,
+    /// Width of the hidden layer of a separate STOP classifier (ours; 0 = none, the actor's STOP
+    /// probability decides): a two-layer MLP on the detached trunk features, LSTM state, pose
+    /// inputs and target-mask statistics, trained on the simulator's success check
+    /// (`stop_head.rs`).
+    pub stop_head: usize,
 }
 
 impl Default for NetConfig {
@@ -68,6 +73,7 @@ impl Default for NetConfig {
             egomotion: false,
             map_egocentric: false,
             map_fields: false,
+            stop_head: 0,
         }
     }
 }
@@ -109,6 +115,15 @@ impl NetConfig {
     /// when the map branch is off).
     pub fn map_len(&self) -> usize {
         self.map_channels() * self.map_size * self.map_size
+    }
+
+    /// Whether `other` has the same trunk, actor and critic (it may differ in the STOP head).
+    pub fn same_trunk(&self, other: &NetConfig) -> bool {
+        let without_head = |c: &NetConfig| NetConfig {
+            stop_head: 0,
+            ..c.clone()
+        };
+        without_head(self) == without_head(other)
     }
 
     /// Checks the sizes, naming the first bad field.

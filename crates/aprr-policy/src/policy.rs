@@ -7,7 +7,7 @@ use crate::error::{PolicyError, PolicyResult};
 use crate::net_config::{ACTIONS, NetConfig};
 use crate::obs_batch::ObsBatch;
 use burn::prelude::*;
-use burn::tensor::activation::softmax;
+use burn::tensor::activation::{sigmoid, softmax};
 use std::path::Path;
 
 /// The recurrent state of `n` sequences (opaque).
@@ -47,6 +47,8 @@ pub struct PolicyStep {
     pub probs: Vec<f32>,
     /// State values `[n]`.
     pub values: Vec<f32>,
+    /// The STOP head's probabilities that a STOP now succeeds `[n]` (empty without a head).
+    pub stop: Vec<f32>,
 }
 
 /// A network for inference.
@@ -107,6 +109,9 @@ impl Policy {
         Ok(PolicyStep {
             probs: to_vec(softmax(out.logits, 1)),
             values: to_vec(out.values),
+            stop: out
+                .stop_logits
+                .map_or_else(Vec::new, |z| to_vec(sigmoid(z))),
         })
     }
 

@@ -19,9 +19,13 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ActionSelection {
+    /// [`StopHead`](Self::StopHead) at 0.5 (STOP when a success is more likely than not) for a
+    /// network with a STOP head, else [`Sample`](Self::Sample) (`auto`; [`RlAgent`] resolves
+    /// it, [`choose`] samples).
+    #[default]
+    Auto,
     /// Sample from the distribution (habitat-baselines' evaluation), with a stream seeded by the
     /// episode's goal, so results do not depend on which worker ran the episode.
-    #[default]
     Sample,
     /// The most probable action.
     Greedy,
@@ -35,6 +39,15 @@ pub enum ActionSelection {
     /// STOP when its probability is at least the given value, otherwise the most probable move
     /// (ours; `greedy-stop-above:0.2` on the command line): no sampling noise in the moves.
     GreedyStopAbove(f32),
+    /// STOP when the network's STOP head ([`crate::StopHead`]) gives a success probability of at
+    /// least the given value, otherwise a move sampled as in
+    /// [`StopWhenLikely`](Self::StopWhenLikely) (ours; `stop-head:0.5`; needs a network with a
+    /// head). [`choose`] reads the head's probability from the STOP entry of the distribution it
+    /// is given, which [`RlAgent`] fills in.
+    StopHead(f32),
+    /// Never STOP: a move sampled from the moves' renormalised probabilities (`never-stop`; the
+    /// STOP head's training rollouts, and a measure of where the moves alone lead).
+    NeverStop,
 }
 
 impl std::str::FromStr for ActionSelection {
@@ -42,9 +55,11 @@ impl std::str::FromStr for ActionSelection {
 
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
+            "auto" => Ok(Self::Auto),
             "sample" => Ok(Self::Sample),
             "greedy" => Ok(Self::Greedy),
             "stop-when-likely" => Ok(Self::StopWhenLikely),
+            "never-stop" => Ok(Self::NeverStop),
             _ => {
                 let threshold = |prefix: &str| {
                     s.strip_prefix(prefix)
@@ -55,11 +70,13 @@ impl std::str::FromStr for ActionSelection {
                     Ok(Self::StopAbove(p))
                 } else if let Some(p) = threshold("greedy-stop-above:") {
                     Ok(Self::GreedyStopAbove(p))
+                } else if let Some(p) = threshold("stop-head:") {
+                    Ok(Self::StopHead(p))
                 } else {
                     Err(format!(
-                        "unknown action selection `{s}`, expected `sample`, `greedy`, \
-                         `stop-when-likely`, `stop-above:P` or `greedy-stop-above:P` with P \
-                         in [0, 1]"
+                        "unknown action selection `{s}`, expected `auto`, `sample`, `greedy`, \
+                         `stop-when-likely`, `never-stop`, `stop-above:P`, \
+                         `greedy-stop-above:P` or `stop-head:P` with P in [0, 1]"
                     ))
                 }
             }
@@ -88,8 +105,22 @@ impl RlAgent {
         Self::new(policy, selection)
     }
 
-    /// The agent of `policy`.
+    /// The agent of `policy` (`stop-head:P` needs a network with a STOP head).
     pub fn new(policy: Policy, selection: ActionSelection) -> PolicyResult<Self> {
+        let selection = match selection {
+            ActionSelection::Auto if policy.config().stop_head > 0 => {
+                ActionSelection::StopHead(0.5)
+            }
+            ActionSelection::Auto => ActionSelection::Sample,
+            s => s,
+        };
+        if matches!(selection, ActionSelection::StopHead(_)) && policy.config().stop_head == 0 {
+            return Err(crate::PolicyError::Config(
+                "--rl-actions stop-head:P needs a checkpoint whose network has a STOP head \
+                 (net.stop_head > 0)"
+                    .into(),
+            ));
+        }
         let map = if policy.config().map_size > 0 {
             Some(
                 SemanticMap::new(MapConfig::default())
@@ -156,6 +187,11 @@ impl Agent for RlAgent {
                 let mut p = [0.0f32; ACTIONS];
                 p.copy_from_slice(&step.probs[..ACTIONS]);
                 self.distribution = p;
+                if let (ActionSelection::StopHead(_), Some(&q)) =
+                    (self.selection, step.stop.first())
+                {
+                    p[Action::Stop.index()] = q;
+                }
                 choose(&p, self.selection, &mut self.rng)
             }
             // The encoder always fills the batch to the network's shapes.
@@ -179,7 +215,8 @@ impl Agent for RlAgent {
     }
 }
 
-/// An action from probabilities `p` (order of [`Action::ALL`]).
+/// An action from probabilities `p` (order of [`Action::ALL`]; with
+/// [`ActionSelection::StopHead`], STOP's entry is the head's success probability).
 pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng) -> Action {
     let greedy = (0..ACTIONS)
         .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
@@ -187,9 +224,12 @@ pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng
     let stop = Action::Stop.index();
     let i = match selection {
         ActionSelection::Greedy => greedy,
-        ActionSelection::Sample => sample_index(p, rng.random::<f32>()),
+        ActionSelection::Sample | ActionSelection::Auto => sample_index(p, rng.random::<f32>()),
         ActionSelection::StopWhenLikely => stop_or_move(p, greedy == stop, rng),
-        ActionSelection::StopAbove(threshold) => stop_or_move(p, p[stop] >= threshold, rng),
+        ActionSelection::StopAbove(threshold) | ActionSelection::StopHead(threshold) => {
+            stop_or_move(p, p[stop] >= threshold, rng)
+        }
+        ActionSelection::NeverStop => stop_or_move(p, false, rng),
         ActionSelection::GreedyStopAbove(threshold) if p[stop] >= threshold => stop,
         ActionSelection::GreedyStopAbove(_) => (0..ACTIONS)
             .filter(|&a| a != stop)
@@ -260,10 +300,50 @@ mod tests {
         assert_eq!(greedy_above(0.3), Action::Stop);
         // Below the threshold, the most probable move, every time.
         assert_eq!(greedy_above(0.5), Action::from_index(1).unwrap());
+        let never = (0..300)
+            .filter(|_| choose(&likely, ActionSelection::NeverStop, &mut rng) == Action::Stop)
+            .count();
+        assert_eq!(never, 0, "never-stop never stops, however likely STOP is");
+        // stop-head:P reads the head's probability from STOP's entry.
+        assert_eq!(
+            choose(&p, ActionSelection::StopHead(0.3), &mut rng),
+            Action::Stop
+        );
+        assert_ne!(
+            choose(&p, ActionSelection::StopHead(0.31), &mut rng),
+            Action::Stop
+        );
         let sampled = (0..3000)
             .filter(|_| choose(&unlikely, ActionSelection::Sample, &mut rng) == Action::Stop)
             .count();
         assert!((sampled as f32 / 3000.0 - 0.3).abs() < 0.04);
+    }
+
+    #[test]
+    fn stop_head_selection_needs_a_network_with_a_head() {
+        let device = burn::prelude::Device::flex();
+        let agent = |net: crate::NetConfig| {
+            let model = crate::ActorCritic::seeded(&net, &device, 1);
+            RlAgent::new(Policy::new(&model, net), ActionSelection::StopHead(0.5))
+        };
+        let e = agent(crate::NetConfig::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("net.stop_head"), "{e}");
+        let with_head = crate::NetConfig {
+            stop_head: 8,
+            ..crate::NetConfig::default()
+        };
+        assert!(agent(with_head.clone()).is_ok());
+        let auto = |net: crate::NetConfig| {
+            let model = crate::ActorCritic::seeded(&net, &device, 1);
+            RlAgent::new(Policy::new(&model, net), ActionSelection::Auto)
+                .unwrap()
+                .selection
+        };
+        assert_eq!(auto(with_head), ActionSelection::StopHead(0.5));
+        assert_eq!(auto(crate::NetConfig::default()), ActionSelection::Sample);
     }
 
     #[test]
@@ -278,6 +358,8 @@ mod tests {
             Ok(ActionSelection::GreedyStopAbove(0.25))
         );
         assert!("greedy-stop-above:2".parse::<ActionSelection>().is_err());
+        assert_eq!("stop-head:0.5".parse(), Ok(ActionSelection::StopHead(0.5)));
+        assert_eq!("never-stop".parse(), Ok(ActionSelection::NeverStop));
         assert!(
             "argmax"
                 .parse::<ActionSelection>()

@@ -380,6 +380,13 @@ impl VecEnv for ObjectNavEnvs {
         true
     }
 
+    fn stop_successes(&self, out: &mut [bool]) -> bool {
+        for (o, s) in out.iter_mut().zip(&self.slots) {
+            *o = s.env.privileged().is_some_and(|p| p.success_if_stopped);
+        }
+        true
+    }
+
     fn release_expert(&mut self) {
         for s in &mut self.slots {
             s.expert = None;

@@ -1,8 +1,9 @@
 //! The PPO losses (CleanRL's `ppo_atari_lstm.py`; habitat-baselines' clipped value loss):
-//! clipped surrogate, value loss, entropy bonus, and the diagnostics approx_kl and clipfrac.
+//! clipped surrogate, value loss, entropy bonus, and the diagnostics approx_kl and clipfrac;
+//! beside them the behaviour-cloning losses and the STOP head's binary cross-entropy.
 
 use aprr_policy::burn::prelude::*;
-use aprr_policy::burn::tensor::activation::log_softmax;
+use aprr_policy::burn::tensor::activation::{log_sigmoid, log_softmax};
 use aprr_policy::{float_tensor, int_tensor};
 
 /// Coefficients of the loss (SPEC section 7).
@@ -110,6 +111,23 @@ pub fn bc_loss(logits: Tensor<2>, actions: &[i64], weights: &[f32]) -> (Tensor<1
     (ce, value, scalar(accuracy))
 }
 
+/// The STOP head's loss: binary cross-entropy of `logits [b]` (log-odds that a STOP succeeds)
+/// against `labels [b]` of 0/1, weighted by `weights [b]` (normalised to sum 1). Returns the
+/// loss and its value.
+pub fn stop_head_loss(logits: Tensor<1>, labels: &[f32], weights: &[f32]) -> (Tensor<1>, f32) {
+    let device = logits.device();
+    let b = labels.len();
+    let total: f32 = weights.iter().sum();
+    let w: Vec<f32> = weights.iter().map(|x| x / total).collect();
+    let y = float_tensor(labels, [b], &device);
+    let log_p = log_sigmoid(logits.clone());
+    let log_not_p = log_sigmoid(logits.neg());
+    let ce = (y.clone() * log_p + (y.neg() + 1.0) * log_not_p) * float_tensor(&w, [b], &device);
+    let loss = ce.sum().neg();
+    let value = scalar(loss.clone());
+    (loss, value)
+}
+
 /// The critic's loss during behaviour cloning: `0.5 * mean((values - returns)^2)` of
 /// `values [b]` against the executed actions' `returns [b]`.
 pub fn value_regression(values: Tensor<1>, returns: &[f32]) -> Tensor<1> {
@@ -215,6 +233,19 @@ mod tests {
         let l0 = (1.0f32 + 3.0 * (-9.0f32).exp()).ln();
         let l1 = 9.0 + l0;
         assert!((ce - (0.25 * l0 + 0.75 * l1)).abs() < 1e-4, "{ce}");
+    }
+
+    #[test]
+    fn stop_head_loss_by_hand() {
+        let device = Device::flex();
+        // Logit 0: ln 2 for either label.
+        let (_, l) = stop_head_loss(Tensor::<1>::zeros([2], &device), &[1.0, 0.0], &[1.0, 1.0]);
+        assert!((l - std::f32::consts::LN_2).abs() < 1e-6);
+        // Logit ln 3 (p = 0.75): -ln 0.75 for a success, -ln 0.25 for a failure, weighted 1 : 3.
+        let z = float_tensor(&[3f32.ln(), 3f32.ln()], [2], &device);
+        let (_, l) = stop_head_loss(z, &[1.0, 0.0], &[1.0, 3.0]);
+        let want = -(0.25 * 0.75f32.ln() + 0.75 * 0.25f32.ln());
+        assert!((l - want).abs() < 1e-5, "{l} vs {want}");
     }
 
     #[test]

@@ -24,6 +24,11 @@ pub struct Rollout {
     pub rewards: Vec<f32>,
     /// 1 where the episode ended with the action.
     pub dones: Vec<f32>,
+    /// STOP-head training: 1 where a STOP at the observation would succeed, else 0.
+    pub stop_success: Vec<f32>,
+    /// STOP-head training: the head's success probability at the observation, before this
+    /// rollout's update.
+    pub stop_prob: Vec<f32>,
     /// LSTM hidden state before step 0, `[N * hidden]`.
     pub h0: Vec<f32>,
     /// LSTM cell state before step 0, `[N * hidden]`.
@@ -42,6 +47,8 @@ impl Rollout {
             &mut self.values,
             &mut self.rewards,
             &mut self.dones,
+            &mut self.stop_success,
+            &mut self.stop_prob,
         ] {
             v.clear();
         }

@@ -73,6 +73,15 @@ pub struct TrainConfig {
     /// start from instead of the seed's initialisation; `""` = none. Counters, optimizer and
     /// schedules start fresh.
     pub init_weights: String,
+    /// STOP-head training (ours; needs `net.stop_head` > 0, `init_weights` and no behaviour
+    /// cloning): the first this many environment steps train only the STOP head, by binary
+    /// cross-entropy on the simulator's success check at every step, the rest of the network
+    /// frozen and the policy driving with its own moves (it never STOPs, so the episodes run to
+    /// the step limit and visit the target's surroundings at length); 0 = none.
+    pub stop_head_env_steps: u64,
+    /// STOP-head training: weight of the steps where a STOP would succeed relative to the others
+    /// (1 = the head learns the success probability itself).
+    pub stop_head_positive_weight: f32,
     /// The network.
     pub net: NetConfig,
     /// The task.
@@ -134,6 +143,8 @@ impl Default for TrainConfig {
             bc_value_coef: 0.0,
             bc_stop_on_success: false,
             init_weights: String::new(),
+            stop_head_env_steps: 0,
+            stop_head_positive_weight: 1.0,
             net: NetConfig::default(),
             task: TaskConfig::default(),
         }
@@ -205,6 +216,7 @@ impl TrainConfig {
                 format!("{}, expected >= 0", self.bc_value_coef),
             );
         }
+        self.validate_stop_head()?;
         if self.checkpoint_every == 0 {
             return bad("checkpoint_every", "expected at least 1".into());
         }
@@ -220,6 +232,30 @@ impl TrainConfig {
         self.net.validate().map_err(|m| TrainError::Config {
             field: "net".into(),
             message: m,
+        })
+    }
+
+    /// Checks the STOP-head training fields against the rest.
+    fn validate_stop_head(&self) -> TrainResult<()> {
+        let w = self.stop_head_positive_weight;
+        let message = if !(w.is_finite() && w > 0.0) {
+            format!("stop_head_positive_weight is {w}, expected a weight > 0")
+        } else if self.stop_head_env_steps == 0 {
+            return Ok(());
+        } else if self.net.stop_head == 0 {
+            "stop_head_env_steps > 0 needs a STOP head: net.stop_head > 0".into()
+        } else if self.init_weights.is_empty() {
+            "stop_head_env_steps > 0 trains a head on a trained policy: set init_weights".into()
+        } else if self.bc_env_steps > 0 {
+            "stop_head_env_steps > 0 with bc_env_steps > 0: train the head after cloning, in a \
+             run of its own (bc_env_steps = 0)"
+                .into()
+        } else {
+            return Ok(());
+        };
+        Err(TrainError::Config {
+            field: "stop_head_env_steps".into(),
+            message,
         })
     }
 

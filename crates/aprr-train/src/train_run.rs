@@ -60,16 +60,25 @@ pub fn run_training<E: VecEnv>(
         let m = trainer.update()?;
         append_metric(&metrics_path, &m)?;
         bar.set_position(m.env_steps.min(config.total_env_steps));
-        bar.set_message(format!(
-            "success {:.2}, return {:.2}, {:.0} steps/s",
-            m.success_rate, m.mean_return, m.steps_per_s
-        ));
+        bar.set_message(if m.phase == "stop-head" {
+            format!(
+                "STOP head precision {:.2}, recall {:.2}, {:.0} steps/s",
+                m.stop_precision, m.stop_recall, m.steps_per_s
+            )
+        } else {
+            format!(
+                "success {:.2}, return {:.2}, {:.0} steps/s",
+                m.success_rate, m.mean_return, m.steps_per_s
+            )
+        });
         history.push(m);
         if trainer.updates() % config.checkpoint_every == 0 || trainer.finished() {
             checkpoint(&trainer, out, &options.name, &history)?;
         }
     }
     bar.finish_and_clear();
+    // Redrawn also when a finished run is resumed (a newer build's curve).
+    write_learning_curve(&out.join("learning_curve.svg"), &options.name, &history)?;
     Ok(history)
 }
 

@@ -7,7 +7,8 @@ use crate::error::TrainResult;
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
 use crate::ppo_loss::{
-    LossCoefficients, LossTargets, bc_loss, normalize_advantages, ppo_loss, value_regression,
+    LossCoefficients, LossTargets, bc_loss, normalize_advantages, ppo_loss, stop_head_loss,
+    value_regression,
 };
 use crate::rollout::{Rollout, explained_variance, gather};
 use crate::train_config::TrainConfig;
@@ -28,11 +29,11 @@ use std::time::Instant;
 pub const STATS_WINDOW: usize = 100;
 
 /// Diagnostics of one update (one line of `metrics.jsonl`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct UpdateMetrics {
     /// Updates done, this one included.
     pub update: u64,
-    /// `bc` (behaviour cloning from the expert) or `ppo`.
+    /// `bc` (behaviour cloning from the expert), `stop-head` (the STOP head alone) or `ppo`.
     pub phase: String,
     /// Behaviour cloning: cross-entropy to the expert's actions (0 in PPO).
     pub bc_loss: f32,
@@ -77,6 +78,32 @@ pub struct UpdateMetrics {
     pub inference_s: f64,
     /// This update's wall seconds of learning (GAE + PPO epochs).
     pub learning_s: f64,
+    /// STOP-head training: the weighted binary cross-entropy (0 in the other phases).
+    #[serde(default)]
+    pub stop_loss: f32,
+    /// STOP-head training: share of the rollout's steps where a STOP would succeed.
+    #[serde(default)]
+    pub stop_positives: f32,
+    /// STOP-head training: of the rollout's steps where the head (before this update, so on
+    /// steps it has not learnt from) gave a success probability >= 0.5, the share where a STOP
+    /// would succeed (NaN when none).
+    #[serde(default)]
+    pub stop_precision: f32,
+    /// STOP-head training: of the steps where a STOP would succeed, the share where the head
+    /// gave >= 0.5 (NaN when none).
+    #[serde(default)]
+    pub stop_recall: f32,
+}
+
+/// What an update trains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    /// Behaviour cloning (DAgger) from the expert.
+    Bc,
+    /// The STOP head alone, on the simulator's success check.
+    StopHead,
+    /// PPO.
+    Ppo,
 }
 
 /// The trainer's state besides the network and optimizer (saved in checkpoints).
@@ -157,16 +184,9 @@ impl<E: VecEnv> Trainer<E> {
     }
 
     /// Starts from the weights of the checkpoint at `path` (its network config must be this
-    /// run's), keeping the fresh optimizer and counters.
+    /// run's, but for a STOP head this run adds), keeping the fresh optimizer and counters.
     pub fn load_weights(&mut self, path: &std::path::Path) -> TrainResult<()> {
-        let (model, meta) = aprr_policy::load_checkpoint(path, &self.device)?;
-        if meta.net != self.config.net {
-            return Err(crate::TrainError::Config {
-                field: path.display().to_string(),
-                message: "its net config differs from this run's [net]".into(),
-            });
-        }
-        self.model = model;
+        aprr_policy::load_trunk_weights(path, &mut self.model, &self.config.net)?;
         Ok(())
     }
 
@@ -204,20 +224,23 @@ impl<E: VecEnv> Trainer<E> {
     pub fn update(&mut self) -> TrainResult<UpdateMetrics> {
         let t0 = Instant::now();
         let env_before = self.envs.timings();
-        let bc = self.in_bc_phase();
+        let phase = self.phase();
+        let bc = phase == Phase::Bc;
         if !bc {
             self.envs.release_expert();
         }
         // One inference copy of the network serves the rollout and its bootstrap value.
         let policy = Policy::new(&self.model, self.config.net.clone());
-        let (inference_s, env_wall_s) = self.collect_rollout(&policy, bc)?;
+        let (inference_s, env_wall_s) = self.collect_rollout(&policy, phase)?;
         let t_learn = Instant::now();
         let (advantages, returns) = self.advantages(&policy)?;
-        let losses = if bc {
-            self.bc_epochs(&returns)
-        } else {
-            self.ppo_epochs(&advantages, &returns)
+        let losses = match phase {
+            Phase::Bc => self.bc_epochs(&returns),
+            Phase::StopHead => self.stop_head_epochs(),
+            Phase::Ppo => self.ppo_epochs(&advantages, &returns),
         };
+        let stop = phase == Phase::StopHead;
+        let [stop_positives, stop_precision, stop_recall] = self.stop_head_scores();
         let learning_s = t_learn.elapsed().as_secs_f64();
         self.updates += 1;
         self.env_steps += self.config.batch_steps();
@@ -227,7 +250,12 @@ impl<E: VecEnv> Trainer<E> {
         let w = self.window.len().max(1) as f32;
         Ok(UpdateMetrics {
             update: self.updates,
-            phase: if bc { "bc" } else { "ppo" }.into(),
+            phase: match phase {
+                Phase::Bc => "bc",
+                Phase::StopHead => "stop-head",
+                Phase::Ppo => "ppo",
+            }
+            .into(),
             bc_loss: if bc { losses[0] } else { 0.0 },
             bc_accuracy: if bc { losses[4] } else { 0.0 },
             env_steps: self.env_steps,
@@ -237,11 +265,11 @@ impl<E: VecEnv> Trainer<E> {
             mean_return: self.window.iter().map(|e| e.episode_return).sum::<f32>() / w,
             success_rate: self.window.iter().filter(|e| e.success).count() as f32 / w,
             mean_episode_steps: self.window.iter().map(|e| e.steps as f32).sum::<f32>() / w,
-            policy_loss: if bc { 0.0 } else { losses[0] },
+            policy_loss: if phase == Phase::Ppo { losses[0] } else { 0.0 },
             value_loss: losses[1],
             entropy: losses[2],
             approx_kl: losses[3],
-            clipfrac: if bc { 0.0 } else { losses[4] },
+            clipfrac: if phase == Phase::Ppo { losses[4] } else { 0.0 },
             grad_norm: losses[5],
             explained_variance: explained_variance(&self.rollout.values, &returns),
             sim_s: env_after.sim_s - env_before.sim_s,
@@ -249,6 +277,10 @@ impl<E: VecEnv> Trainer<E> {
             env_wall_s,
             inference_s,
             learning_s,
+            stop_loss: if stop { losses[0] } else { 0.0 },
+            stop_positives,
+            stop_precision,
+            stop_recall,
         })
     }
 
@@ -260,21 +292,34 @@ impl<E: VecEnv> Trainer<E> {
         1.0 - (1.0 - c.bc_expert_share_end) * progress.min(1.0)
     }
 
-    /// Whether this update clones the expert (the first `bc_env_steps`).
-    fn in_bc_phase(&self) -> bool {
-        self.env_steps < self.config.bc_env_steps
+    /// What this update trains: the STOP head for the first `stop_head_env_steps`, then the
+    /// expert's cloning for the first `bc_env_steps` (the two never share a run), then PPO.
+    fn phase(&self) -> Phase {
+        if self.env_steps < self.config.stop_head_env_steps {
+            Phase::StopHead
+        } else if self.env_steps < self.config.bc_env_steps {
+            Phase::Bc
+        } else {
+            Phase::Ppo
+        }
     }
 
     /// Steps the environments `rollout_steps` times with actions sampled from the current
-    /// policy (the expert's with `bc`), storing everything PPO needs. Returns (inference,
-    /// environment) wall seconds.
-    fn collect_rollout(&mut self, policy: &Policy, bc: bool) -> TrainResult<(f64, f64)> {
+    /// policy (the expert's in cloning, never STOP in STOP-head training), storing everything
+    /// the phase learns from. Returns (inference, environment) wall seconds.
+    fn collect_rollout(&mut self, policy: &Policy, phase: Phase) -> TrainResult<(f64, f64)> {
+        let bc = phase == Phase::Bc;
+        let selection = match phase {
+            Phase::StopHead => ActionSelection::NeverStop,
+            Phase::Bc | Phase::Ppo => ActionSelection::Sample,
+        };
         let (t, n) = (self.config.rollout_steps, self.envs.num_envs());
         let (h0, c0) = self.state.to_vecs();
         self.rollout.start(t, n, h0, c0);
         let (mut inference_s, mut env_s) = (0.0, 0.0);
         let mut actions = vec![Action::Stop; n];
         let mut labels = vec![Action::Stop; n];
+        let mut successes = vec![false; n];
         let expert_share = self.expert_share();
         for _ in 0..t {
             let t_env = Instant::now();
@@ -291,9 +336,12 @@ impl<E: VecEnv> Trainer<E> {
                     message: "behaviour cloning needs environments with an expert".into(),
                 });
             }
+            if phase == Phase::StopHead {
+                self.record_stop_labels(&out.stop, &mut successes)?;
+            }
             for (i, a) in actions.iter_mut().enumerate() {
                 let p: [f32; 4] = out.probs[4 * i..4 * i + 4].try_into().expect("4 actions");
-                let sampled = choose(&p, ActionSelection::Sample, &mut self.rng);
+                let sampled = choose(&p, selection, &mut self.rng);
                 // Behaviour cloning stores the expert's label; the executed action is the
                 // expert's with probability `expert_share`, else the policy's sample.
                 *a = if bc && self.rng.random::<f32>() < expert_share {
@@ -312,6 +360,23 @@ impl<E: VecEnv> Trainer<E> {
             self.record_step();
         }
         Ok((inference_s, env_s))
+    }
+
+    /// Stores the STOP head's probabilities `probs [N]` and the simulator's success check of
+    /// the current observations (STOP-head training).
+    fn record_stop_labels(&mut self, probs: &[f32], successes: &mut [bool]) -> TrainResult<()> {
+        if !self.envs.stop_successes(successes) {
+            return Err(crate::TrainError::Config {
+                field: "stop_head_env_steps".into(),
+                message: "STOP-head training needs a task that can tell where a STOP succeeds"
+                    .into(),
+            });
+        }
+        let r = &mut self.rollout;
+        r.stop_success
+            .extend(successes.iter().map(|&s| if s { 1.0 } else { 0.0 }));
+        r.stop_prob.extend_from_slice(probs);
+        Ok(())
     }
 
     /// Stores one step's rewards and episode ends; episode ends zero the next state.
@@ -385,6 +450,56 @@ impl<E: VecEnv> Trainer<E> {
         })
     }
 
+    /// STOP-head passes, with PPO's epochs and minibatches: the weighted binary cross-entropy of
+    /// the head on the trunk's (detached) features and hidden states against the simulator's
+    /// success check. Returns the means of [cross-entropy, 0, 0, 0, 0, grad norm].
+    fn stop_head_epochs(&mut self) -> [f32; 6] {
+        let w = self.config.stop_head_positive_weight;
+        let weights: Vec<f32> = self
+            .rollout
+            .stop_success
+            .iter()
+            .map(|&y| if y > 0.5 { w } else { 1.0 })
+            .collect();
+        let inference = Device::flex();
+        self.epochs(|t, envs| {
+            // The frozen part runs without autodiff: its graph would never be consumed.
+            let frozen = t.model.valid().to_device(&inference);
+            let (obs, features, hidden, index) = t.sequences_of(&frozen, &inference, envs);
+            let to_learner = |x: Tensor<2>| Tensor::from_data(x.into_data(), &t.device);
+            let (features, hidden) = (to_learner(features), to_learner(hidden));
+            let net = &t.config.net;
+            let Some(logits) = t.model.stop_logits(net, &obs, features, hidden, &t.device) else {
+                return [0.0; 6];
+            };
+            let labels = gather(&t.rollout.stop_success, &index);
+            let (loss, value) = stop_head_loss(logits, &labels, &gather(&weights, &index));
+            let norm = t.gradient_step(loss);
+            [value, 0.0, 0.0, 0.0, 0.0, norm]
+        })
+    }
+
+    /// The rollout's [share of steps where a STOP would succeed, precision, recall] of the STOP
+    /// head's probabilities at 0.5 (zeros outside STOP-head training; NaN for an empty ratio).
+    fn stop_head_scores(&self) -> [f32; 3] {
+        let r = &self.rollout;
+        if r.stop_success.is_empty() {
+            return [0.0; 3];
+        }
+        let pairs = || r.stop_success.iter().zip(&r.stop_prob);
+        let count = |f: &dyn Fn(bool, bool) -> bool| {
+            pairs().filter(|&(&y, &p)| f(y > 0.5, p >= 0.5)).count() as f32
+        };
+        let positives = count(&|y, _| y);
+        let predicted = count(&|_, p| p);
+        let hits = count(&|y, p| y && p);
+        [
+            positives / r.stop_success.len() as f32,
+            hits / predicted,
+            hits / positives,
+        ]
+    }
+
     /// Per rollout sample, its behaviour-cloning weight: `bc_visible_weight` where the image's
     /// target-object channel is not empty, times `bc_stop_weight` where the label is STOP.
     fn bc_weights(&self) -> Vec<f32> {
@@ -436,6 +551,26 @@ impl<E: VecEnv> Trainer<E> {
     /// The LSTM's hidden states `[T * |envs|, hidden]` over the rollout of `envs` (time-major),
     /// from the rollout's initial state, and the rollout indices they correspond to.
     fn hidden_sequences(&self, envs: &[usize]) -> (Tensor<2>, Vec<usize>) {
+        let (_, _, hidden, index) = self.features_hidden_sequences(envs);
+        (hidden, index)
+    }
+
+    /// As [`hidden_sequences`](Self::hidden_sequences), with the observations and the features
+    /// the LSTM read.
+    fn features_hidden_sequences(
+        &self,
+        envs: &[usize],
+    ) -> (ObsBatch, Tensor<2>, Tensor<2>, Vec<usize>) {
+        self.sequences_of(&self.model, &self.device, envs)
+    }
+
+    /// [`features_hidden_sequences`](Self::features_hidden_sequences) of `model` on `device`.
+    fn sequences_of(
+        &self,
+        model: &ActorCritic,
+        device: &Device,
+        envs: &[usize],
+    ) -> (ObsBatch, Tensor<2>, Tensor<2>, Vec<usize>) {
         let net = &self.config.net;
         let (obs, index) = self.rollout.subset(net, envs);
         let rows = |v: &[f32]| -> Vec<f32> {
@@ -445,14 +580,13 @@ impl<E: VecEnv> Trainer<E> {
         };
         let m = envs.len();
         let state = LstmState {
-            h: float_tensor(&rows(&self.rollout.h0), [m, net.hidden], &self.device),
-            c: float_tensor(&rows(&self.rollout.c0), [m, net.hidden], &self.device),
+            h: float_tensor(&rows(&self.rollout.h0), [m, net.hidden], device),
+            c: float_tensor(&rows(&self.rollout.c0), [m, net.hidden], device),
         };
         let keep = gather(&self.rollout.keep, &index);
-        let hidden =
-            self.model
-                .sequence_hidden(net, &obs, state, &keep, self.rollout.steps, &self.device);
-        (hidden, index)
+        let (features, hidden) =
+            model.sequence_features_hidden(net, &obs, state, &keep, self.rollout.steps, device);
+        (obs, features, hidden, index)
     }
 
     /// Back-propagates `loss`, clips the global norm, takes an Adam step. Returns the norm.

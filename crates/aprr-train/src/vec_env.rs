@@ -62,6 +62,14 @@ pub trait VecEnv {
         false
     }
 
+    /// Per environment, whether a STOP at its current observation would succeed (the
+    /// simulator's privileged check; training labels only), or `false` when the task cannot
+    /// tell.
+    fn stop_successes(&self, out: &mut [bool]) -> bool {
+        let _ = out;
+        false
+    }
+
     /// Stops running the expert (behaviour cloning is over; it only costs time from here on).
     fn release_expert(&mut self) {}
 }

@@ -208,6 +208,35 @@ fn the_fields_stop_refresher_differs_from_fields_only_in_its_start_stop_weight_a
 }
 
 #[test]
+fn the_stop_head_variant_differs_from_fields_only_in_its_head_training() {
+    let s = shipped("rl_star_fields_stophead.toml");
+    let f = shipped("rl_star_fields.toml");
+    assert_eq!(
+        (s.stop_head_env_steps, s.total_env_steps, s.net.stop_head),
+        (200_000, 200_000, 64)
+    );
+    assert_eq!((s.lr, s.epochs, s.bc_env_steps), (0.001, 4, 0));
+    assert_eq!(
+        s.init_weights,
+        "models/runs/rl_star_fields/model.safetensors"
+    );
+    assert!(s.net.same_trunk(&f.net));
+    assert_eq!(
+        TrainConfig {
+            stop_head_env_steps: f.stop_head_env_steps,
+            total_env_steps: f.total_env_steps,
+            lr: f.lr,
+            epochs: f.epochs,
+            bc_env_steps: f.bc_env_steps,
+            init_weights: f.init_weights.clone(),
+            net: f.net.clone(),
+            ..s
+        },
+        f
+    );
+}
+
+#[test]
 fn bad_configs_name_the_field() {
     let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -220,6 +249,15 @@ fn bad_configs_name_the_field() {
         ("bc_expert_share_end = 2.0\n", "bc_expert_share_end"),
         ("bc_visible_weight = 0.0\n", "bc_visible_weight"),
         ("bc_value_coef = -1.0\n", "bc_value_coef"),
+        ("stop_head_env_steps = 10\n", "net.stop_head > 0"),
+        (
+            "stop_head_env_steps = 10\n[net]\nstop_head = 8\n",
+            "set init_weights",
+        ),
+        (
+            "stop_head_positive_weight = 0.0\n",
+            "stop_head_positive_weight",
+        ),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {
         let p = dir.join(format!("c{i}.toml"));

@@ -64,7 +64,9 @@ pub struct UpdateMetrics {
     pub approx_kl: f32,
     /// Fraction of clipped ratios.
     pub clipfrac: f32,
-    /// Explained variance of the returns by the rollout's values.
+    /// Explained variance of the returns by the rollout's values (NaN, written `null`, when
+    /// the returns are constant).
+    #[serde(deserialize_with = "f32_or_nan")]
     pub explained_variance: f32,
     /// Global gradient norm before clipping (mean over minibatches).
     pub grad_norm: f32,
@@ -86,13 +88,18 @@ pub struct UpdateMetrics {
     pub stop_positives: f32,
     /// STOP-head training: of the rollout's steps where the head (before this update, so on
     /// steps it has not learnt from) gave a success probability >= 0.5, the share where a STOP
-    /// would succeed (NaN when none).
-    #[serde(default)]
+    /// would succeed (NaN, written `null`, when none).
+    #[serde(default, deserialize_with = "f32_or_nan")]
     pub stop_precision: f32,
     /// STOP-head training: of the steps where a STOP would succeed, the share where the head
-    /// gave >= 0.5 (NaN when none).
-    #[serde(default)]
+    /// gave >= 0.5 (NaN, written `null`, when none).
+    #[serde(default, deserialize_with = "f32_or_nan")]
     pub stop_recall: f32,
+}
+
+/// A float of `metrics.jsonl`, where serde_json writes NaN as `null`.
+fn f32_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
+    Ok(Option::<f32>::deserialize(d)?.unwrap_or(f32::NAN))
 }
 
 /// What an update trains.
@@ -703,5 +710,26 @@ impl<E: VecEnv> Trainer<E> {
 
     pub(crate) fn device(&self) -> &Device {
         &self.device
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metrics_with_missing_scores_read_back() {
+        let m = UpdateMetrics {
+            update: 3,
+            explained_variance: f32::NAN,
+            stop_precision: f32::NAN,
+            stop_recall: 0.5,
+            ..UpdateMetrics::default()
+        };
+        let line = serde_json::to_string(&m).unwrap();
+        assert!(line.contains("\"stop_precision\":null"), "{line}");
+        let back: UpdateMetrics = serde_json::from_str(&line).unwrap();
+        assert!(back.explained_variance.is_nan() && back.stop_precision.is_nan());
+        assert_eq!((back.update, back.stop_recall), (3, 0.5));
     }
 }

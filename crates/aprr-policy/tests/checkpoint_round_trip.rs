@@ -162,3 +162,18 @@ fn wrong_shaped_observations_are_errors() {
         "{e}"
     );
 }
+
+/// The shipped RL* (`models/rl_star.safetensors`) loads on its own, with its STOP head, and
+/// runs: `aprr eval --agent rl` needs nothing else.
+#[test]
+fn the_shipped_rl_star_checkpoint_loads_with_its_stop_head() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/rl_star.safetensors");
+    let (policy, meta) = Policy::from_checkpoint(&path).unwrap();
+    assert!(meta.net.stop_head > 0 && meta.net.map_fields);
+    assert_eq!(meta.env_steps, 200_704, "the STOP head's training steps");
+    let obs = batch(&meta.net, 2);
+    let mut state = policy.initial_state(2);
+    let step = policy.step(&obs, &mut state, &[0.0, 0.0]).unwrap();
+    assert_eq!((step.probs.len(), step.stop.len()), (8, 2));
+    assert!(step.stop.iter().all(|p| (0.0..=1.0).contains(p)));
+}

@@ -221,25 +221,11 @@ impl ActorCritic {
         (out, state)
     }
 
-    /// The LSTM's hidden states `[t * n, hidden]` over a whole rollout of `t` steps of `n`
-    /// environments (`obs` ordered time-major: index `step * n + env`), starting from `state`,
-    /// with `keep [t * n]` zeroing the state at episode starts; [`heads`](Self::heads) turns them
-    /// into time-major logits and values.
-    pub fn sequence_hidden(
-        &self,
-        config: &NetConfig,
-        obs: &ObsBatch,
-        state: LstmState,
-        keep: &[f32],
-        t: usize,
-        device: &Device,
-    ) -> Tensor<2> {
-        self.sequence_features_hidden(config, obs, state, keep, t, device)
-            .1
-    }
-
-    /// As [`sequence_hidden`](Self::sequence_hidden), with the features `[t * n, F]` the LSTM
-    /// read (for the STOP head).
+    /// The features `[t * n, F]` and the LSTM's hidden states `[t * n, hidden]` over a whole
+    /// rollout of `t` steps of `n` environments (`obs` ordered time-major: index `step * n +
+    /// env`), starting from `state`, with `keep [t * n]` zeroing the state at episode starts;
+    /// [`heads`](Self::heads) turns the hidden states into time-major logits and values, and
+    /// [`stop_logits`](Self::stop_logits) both into the STOP head's.
     pub fn sequence_features_hidden(
         &self,
         config: &NetConfig,

@@ -16,7 +16,9 @@ use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
 use aprr_policy::ActionSelection;
 use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use aprr_policy::burn::prelude::*;
-use aprr_policy::{ActorCritic, LstmState, ObsBatch, Policy, PolicyState, choose, float_tensor};
+use aprr_policy::{
+    ActorCritic, LstmState, ObsBatch, Policy, PolicyState, choose, float_tensor, int_tensor,
+};
 use aprr_types::Action;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -468,15 +470,24 @@ impl<E: VecEnv> Trainer<E> {
             .iter()
             .map(|&y| if y > 0.5 { w } else { 1.0 })
             .collect();
+        // The frozen trunk runs once per rollout, without autodiff (its graph would never be
+        // consumed); row k of its outputs is rollout sample k (all environments, time-major).
         let inference = Device::flex();
+        let frozen = self.model.valid().to_device(&inference);
+        let all: Vec<usize> = (0..self.rollout.envs).collect();
+        let (_, features, hidden, _) = self.sequences_of(&frozen, &inference, &all);
+        let to_learner = |x: Tensor<2>| Tensor::<2>::from_data(x.into_data(), &self.device);
+        let (features, hidden) = (to_learner(features), to_learner(hidden));
         self.epochs(|t, envs| {
-            // The frozen part runs without autodiff: its graph would never be consumed.
-            let frozen = t.model.valid().to_device(&inference);
-            let (obs, features, hidden, index) = t.sequences_of(&frozen, &inference, envs);
-            let to_learner = |x: Tensor<2>| Tensor::from_data(x.into_data(), &t.device);
-            let (features, hidden) = (to_learner(features), to_learner(hidden));
             let net = &t.config.net;
-            let Some(logits) = t.model.stop_logits(net, &obs, features, hidden, &t.device) else {
+            let (obs, index) = t.rollout.subset(net, envs);
+            let k: Vec<i64> = index.iter().map(|&k| k as i64).collect();
+            let rows = int_tensor(&k, [k.len()], &t.device);
+            let (f, h) = (
+                features.clone().select(0, rows.clone()),
+                hidden.clone().select(0, rows),
+            );
+            let Some(logits) = t.model.stop_logits(net, &obs, f, h, &t.device) else {
                 return [0.0; 6];
             };
             let labels = gather(&t.rollout.stop_success, &index);
@@ -558,20 +569,12 @@ impl<E: VecEnv> Trainer<E> {
     /// The LSTM's hidden states `[T * |envs|, hidden]` over the rollout of `envs` (time-major),
     /// from the rollout's initial state, and the rollout indices they correspond to.
     fn hidden_sequences(&self, envs: &[usize]) -> (Tensor<2>, Vec<usize>) {
-        let (_, _, hidden, index) = self.features_hidden_sequences(envs);
+        let (_, _, hidden, index) = self.sequences_of(&self.model, &self.device, envs);
         (hidden, index)
     }
 
-    /// As [`hidden_sequences`](Self::hidden_sequences), with the observations and the features
-    /// the LSTM read.
-    fn features_hidden_sequences(
-        &self,
-        envs: &[usize],
-    ) -> (ObsBatch, Tensor<2>, Tensor<2>, Vec<usize>) {
-        self.sequences_of(&self.model, &self.device, envs)
-    }
-
-    /// [`features_hidden_sequences`](Self::features_hidden_sequences) of `model` on `device`.
+    /// The observations of `envs`, the features `model` (on `device`) reads from them and its
+    /// LSTM's hidden states over the rollout (time-major), and their rollout indices.
     fn sequences_of(
         &self,
         model: &ActorCritic,

@@ -13,7 +13,7 @@ pub struct Args {
     /// Training config (TOML).
     #[arg(long, default_value = "configs/rl_star.toml")]
     config: PathBuf,
-    /// Run directory (config.toml, metrics.jsonl, learning_curve.svg, checkpoint/,
+    /// Run directory (config.toml, metrics.jsonl, learning_curve.svg and .png, checkpoint/,
     /// model.safetensors).
     #[arg(long)]
     out: PathBuf,

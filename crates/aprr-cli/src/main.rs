@@ -1,10 +1,11 @@
-//! `aprr`: the command line of the aprr system (episodes, render, eval, train, bench).
+//! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench).
 
 mod alloc_counter;
 mod bench_map;
 mod bench_train;
 mod cmd_bench;
 mod cmd_calibrate;
+mod cmd_curve;
 mod cmd_episodes;
 mod cmd_eval;
 mod cmd_render;
@@ -46,6 +47,8 @@ enum Command {
     CalibrateDetector(cmd_calibrate::Args),
     /// Train a policy with PPO (RL*: configs/rl_star.toml).
     Train(cmd_train::Args),
+    /// Redraw a training run's learning curves from its metrics.jsonl.
+    Curve(cmd_curve::Args),
 }
 
 fn main() -> Result<()> {
@@ -59,5 +62,6 @@ fn main() -> Result<()> {
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
         Command::Train(a) => cmd_train::run(a),
+        Command::Curve(a) => cmd_curve::run(a),
     }
 }

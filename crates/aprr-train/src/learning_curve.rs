@@ -1,9 +1,14 @@
 //! The learning curve: success rate and mean return (over the last 100 episodes) against
-//! environment steps, as an SVG with two panels; for a STOP-head run (whose policy never STOPs)
-//! the head's held-out precision and recall and its loss instead.
+//! environment steps, two panels, as SVG or PNG (by the file's extension); for a STOP-head run
+//! (whose policy never STOPs) the head's held-out precision and recall instead. The text is set
+//! (and, for the SVG, measured) in the DejaVu Sans Mono font shipped in `assets/`: no system
+//! fonts are needed.
 
 use crate::error::{TrainError, TrainResult};
 use crate::trainer::UpdateMetrics;
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use image::{ExtendedColorType, ImageEncoder};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -13,21 +18,81 @@ type Series = fn(&UpdateMetrics) -> f64;
 /// Updates averaged in a STOP-head curve (its per-update scores are noisy).
 const STOP_WINDOW: usize = 10;
 
-/// Draws `metrics` to `path` (SVG).
+/// Picture size (pixels).
+const SIZE: (u32, u32) = (900, 620);
+
+/// The font family the curves' text uses.
+const FONT: &str = "sans-serif";
+
+/// Draws `metrics` to `path`: a PNG when it ends in `.png`, else an SVG.
 pub fn write_learning_curve(
     path: &Path,
     title: &str,
     metrics: &[UpdateMetrics],
 ) -> TrainResult<()> {
-    let err = |e: String| TrainError::Io {
+    let err = |message: String| TrainError::Io {
         path: path.display().to_string(),
-        message: e,
+        message,
     };
-    let root = SVGBackend::new(path, (900, 620)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(e.to_string()))?;
+    register_font();
+    if path.extension().is_some_and(|e| e == "png") {
+        let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+        draw(
+            BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(),
+            title,
+            metrics,
+        )
+        .map_err(err)?;
+        let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+        let png = PngEncoder::new_with_quality(
+            std::io::BufWriter::new(file),
+            CompressionType::Best,
+            FilterType::Adaptive,
+        );
+        png.write_image(&rgb, SIZE.0, SIZE.1, ExtendedColorType::Rgb8)
+            .map_err(|e| err(e.to_string()))
+    } else {
+        draw(
+            SVGBackend::new(path, SIZE).into_drawing_area(),
+            title,
+            metrics,
+        )
+        .map_err(err)
+    }
+}
+
+/// Writes `learning_curve.svg` and `learning_curve.png` of `metrics` in the run directory
+/// `out`.
+pub fn write_learning_curves(
+    out: &Path,
+    title: &str,
+    metrics: &[UpdateMetrics],
+) -> TrainResult<()> {
+    for file in ["learning_curve.svg", "learning_curve.png"] {
+        write_learning_curve(&out.join(file), title, metrics)?;
+    }
+    Ok(())
+}
+
+/// Makes the shipped font the backends' [`FONT`] (once per process).
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let bytes = include_bytes!("../assets/DejaVuSansMono.ttf");
+        // The font is a valid TrueType file, checked by the PNG test.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, bytes);
+    });
+}
+
+/// The two panels of `metrics` on `root`.
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    metrics: &[UpdateMetrics],
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(title, (FONT, 22)).map_err(e)?;
     let panels = root.split_evenly((2, 1));
     let steps = metrics.last().map_or(1, |m| m.env_steps.max(1)) as f64;
     let stop_head = metrics.iter().any(|m| m.phase == "stop-head");
@@ -51,17 +116,9 @@ pub fn write_learning_curve(
     let window = if stop_head { STOP_WINDOW } else { 1 };
     for (panel, (label, f)) in panels.iter().zip(series) {
         let ys = windowed(metrics, f, window);
-        let lo = ys
-            .iter()
-            .copied()
-            .filter(|y| y.is_finite())
-            .fold(0.0f64, f64::min);
-        let hi = ys
-            .iter()
-            .copied()
-            .filter(|y| y.is_finite())
-            .fold(f64::MIN, f64::max)
-            .max(lo + 1e-3);
+        let finite = || ys.iter().copied().filter(|y| y.is_finite());
+        let lo = finite().fold(0.0f64, f64::min);
+        let hi = finite().fold(f64::MIN, f64::max).max(lo + 1e-3);
         let hi = if label.starts_with("success") || stop_head {
             hi.max(1.0)
         } else {
@@ -72,25 +129,27 @@ pub fn write_learning_curve(
             .x_label_area_size(36)
             .y_label_area_size(56)
             .build_cartesian_2d(0f64..steps, lo..hi * 1.05)
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(e)?;
         chart
             .configure_mesh()
             .x_desc("environment steps")
             .y_desc(label)
+            .label_style((FONT, 12))
             .draw()
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .draw_series(LineSeries::new(
-                metrics
-                    .iter()
-                    .zip(&ys)
-                    .filter(|(_, y)| y.is_finite())
-                    .map(|(m, &y)| (m.env_steps as f64, y)),
-                &BLUE,
-            ))
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(e)?;
+        // One line per run of updates with a value: no line across a gap.
+        let points: Vec<(f64, f64)> = metrics
+            .iter()
+            .zip(&ys)
+            .map(|(m, &y)| (m.env_steps as f64, y))
+            .collect();
+        for run in points.split(|(_, y)| !y.is_finite()) {
+            chart
+                .draw_series(LineSeries::new(run.iter().copied(), &BLUE))
+                .map_err(e)?;
+        }
     }
-    root.present().map_err(|e| err(e.to_string()))
+    root.present().map_err(e)
 }
 
 /// Per update, the mean of `f` over the last `window` updates' finite values (NaN when none).
@@ -123,5 +182,34 @@ mod tests {
         assert_eq!(ys[1], 1.0);
         assert_eq!(ys[2], 0.5);
         assert!(windowed(&ms[1..2], |m| m.stop_precision as f64, 2)[0].is_nan());
+    }
+
+    #[test]
+    fn the_png_and_the_svg_are_written() {
+        let dir = std::env::temp_dir().join(format!("aprr_curve_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ms: Vec<UpdateMetrics> = (1..=5)
+            .map(|u| UpdateMetrics {
+                update: u,
+                env_steps: 100 * u,
+                success_rate: u as f32 / 10.0,
+                ..UpdateMetrics::default()
+            })
+            .collect();
+        // The SVG first: it must not depend on the PNG having loaded the font.
+        for name in ["c.svg", "c.png"] {
+            write_learning_curve(&dir.join(name), "test", &ms).unwrap();
+        }
+        let png = image::open(dir.join("c.png")).unwrap().to_rgb8();
+        assert_eq!(png.dimensions(), SIZE);
+        // Text and the curve leave dark pixels on the white picture.
+        let dark = png
+            .pixels()
+            .filter(|p| p.0.iter().all(|&c| c < 100))
+            .count();
+        assert!(dark > 1000, "{dark} dark pixels");
+        let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
+        assert!(svg.contains("success rate"));
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

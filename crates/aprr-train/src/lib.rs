@@ -21,7 +21,7 @@ pub use corridor::CorridorEnvs;
 pub use error::{TrainError, TrainResult};
 pub use gae::compute_gae;
 pub use grad_clip::{clip_global_norm, global_norm};
-pub use learning_curve::write_learning_curve;
+pub use learning_curve::{write_learning_curve, write_learning_curves};
 pub use objectnav_envs::ObjectNavEnvs;
 pub use ppo_loss::{LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss};
 pub use rollout::{Rollout, explained_variance};

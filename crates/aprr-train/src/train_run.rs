@@ -4,7 +4,7 @@
 //! `resume`, the run continues from `checkpoint/` exactly as if it had not stopped.
 
 use crate::error::{TrainError, TrainResult, io_error};
-use crate::learning_curve::write_learning_curve;
+use crate::learning_curve::write_learning_curves;
 use crate::train_checkpoint::{load_train_checkpoint, save_train_checkpoint};
 use crate::train_config::TrainConfig;
 use crate::trainer::{Trainer, UpdateMetrics};
@@ -78,7 +78,7 @@ pub fn run_training<E: VecEnv>(
     }
     bar.finish_and_clear();
     // Redrawn also when a finished run is resumed (a newer build's curve).
-    write_learning_curve(&out.join("learning_curve.svg"), &options.name, &history)?;
+    write_learning_curves(out, &options.name, &history)?;
     Ok(history)
 }
 
@@ -92,7 +92,7 @@ fn checkpoint<E: VecEnv>(
     save_train_checkpoint(trainer, &dir)?;
     let model = out.join("model.safetensors");
     std::fs::copy(dir.join("model.safetensors"), &model).map_err(io_error(&model))?;
-    write_learning_curve(&out.join("learning_curve.svg"), name, history)
+    write_learning_curves(out, name, history)
 }
 
 fn progress_bar(options: &RunOptions, config: &TrainConfig, done: u64) -> ProgressBar {

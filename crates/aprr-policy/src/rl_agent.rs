@@ -322,28 +322,27 @@ mod tests {
     #[test]
     fn stop_head_selection_needs_a_network_with_a_head() {
         let device = burn::prelude::Device::flex();
-        let agent = |net: crate::NetConfig| {
-            let model = crate::ActorCritic::seeded(&net, &device, 1);
-            RlAgent::new(Policy::new(&model, net), ActionSelection::StopHead(0.5))
+        let policy = |net: &crate::NetConfig| {
+            Policy::new(&crate::ActorCritic::seeded(net, &device, 1), net.clone())
         };
-        let e = agent(crate::NetConfig::default())
-            .err()
-            .unwrap()
-            .to_string();
-        assert!(e.contains("net.stop_head"), "{e}");
+        let plain = crate::NetConfig::default();
         let with_head = crate::NetConfig {
             stop_head: 8,
             ..crate::NetConfig::default()
         };
-        assert!(agent(with_head.clone()).is_ok());
-        let auto = |net: crate::NetConfig| {
-            let model = crate::ActorCritic::seeded(&net, &device, 1);
-            RlAgent::new(Policy::new(&model, net), ActionSelection::Auto)
+        let e = RlAgent::new(policy(&plain), ActionSelection::StopHead(0.5))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("net.stop_head"), "{e}");
+        assert!(RlAgent::new(policy(&with_head), ActionSelection::StopHead(0.5)).is_ok());
+        let auto = |net| {
+            RlAgent::new(policy(net), ActionSelection::Auto)
                 .unwrap()
                 .selection
         };
-        assert_eq!(auto(with_head), ActionSelection::StopHead(0.5));
-        assert_eq!(auto(crate::NetConfig::default()), ActionSelection::Sample);
+        assert_eq!(auto(&with_head), ActionSelection::StopHead(0.5));
+        assert_eq!(auto(&plain), ActionSelection::Sample);
     }
 
     #[test]

@@ -56,6 +56,7 @@ pub fn run_training<E: VecEnv>(
     std::fs::write(&config_path, text).map_err(io_error(&config_path))?;
     write_metrics(&metrics_path, &history)?;
     let bar = progress_bar(options, &config, trainer.env_steps());
+    let finished_before = trainer.finished();
     while !trainer.finished() {
         let m = trainer.update()?;
         append_metric(&metrics_path, &m)?;
@@ -77,8 +78,10 @@ pub fn run_training<E: VecEnv>(
         }
     }
     bar.finish_and_clear();
-    // Redrawn also when a finished run is resumed (a newer build's curve).
-    write_learning_curves(out, &options.name, &history)?;
+    if finished_before {
+        // A finished run resumed: no update, no checkpoint; redraw its curves (a newer build's).
+        write_learning_curves(out, &options.name, &history)?;
+    }
     Ok(history)
 }
 

@@ -1,4 +1,4 @@
-//! Agents (SPEC section 6): everything that turns what the robot perceives into an action, behind
+//! Agents (TASK.md section 6): everything that turns what the robot perceives into an action, behind
 //! one [`Agent`] trait. An agent sees a [`Percept`] (the observation and its perception's
 //! detections) and nothing else: this crate depends on neither the simulator nor ground truth.
 

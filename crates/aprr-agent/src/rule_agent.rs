@@ -1,4 +1,4 @@
-//! Rule* (SPEC section 6): home-robot's OVMM heuristic agent as refined by UniTeam: a 12-turn
+//! Rule* (TASK.md section 6): home-robot's OVMM heuristic agent as refined by UniTeam: a 12-turn
 //! panorama at the start; goal priority object-on-start-receptacle > start receptacles not yet
 //! been close to > nearest frontier; replanning with a smaller dilation when a plan fails; loop
 //! and stuck detection from the agent's own visit counts, blacklisting goals that keep failing;
@@ -45,7 +45,7 @@ pub struct RuleConfig {
     pub object_far_radius_m: f32,
     /// Goal region around start receptacles, metres (0.8).
     pub receptacle_radius_m: f32,
-    /// Stop when facing the object within this angle, degrees (20, SPEC).
+    /// Stop when facing the object within this angle, degrees (20, TASK.md).
     pub stop_facing_deg: f32,
     /// A goal region this close on the dilated map counts as reached, metres (0.35): the
     /// planner's dilation (0.15 m) is smaller than the robot's radius (0.3 m), so the last part
@@ -96,14 +96,12 @@ impl Default for RuleConfig {
 }
 
 impl RuleConfig {
-    /// Reads a TOML file (missing fields take defaults, unknown fields are errors).
+    /// Reads a TOML file and its `base` files (missing fields take defaults, unknown fields are errors).
     pub fn from_toml_file(path: &std::path::Path) -> Result<Self, aprr_map::MapError> {
-        let err = |message: String| aprr_map::MapError::Config {
-            field: path.display().to_string(),
-            message,
-        };
-        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
-        let c: Self = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+        let c: Self = aprr_config::load_toml(path).map_err(|e| aprr_map::MapError::Config {
+            field: e.path().to_string(),
+            message: e.message().to_string(),
+        })?;
         c.map.validate()?;
         Ok(c)
     }

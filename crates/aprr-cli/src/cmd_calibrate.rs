@@ -2,8 +2,8 @@
 
 use crate::cmd_episodes::load_config;
 use anyhow::Result;
-use aprr_perception::{SimDetectorConfig, calibrate};
 use aprr_sim::{HomeLibrary, val_episodes};
+use aprr_sim_perception::{SimDetectorConfig, calibrate};
 use clap::Parser;
 use std::path::PathBuf;
 

@@ -31,7 +31,7 @@ pub struct Args {
     /// Save the episodes to this file (JSON lines, see `aprr_sim::episode_file`).
     #[arg(long)]
     save: Option<PathBuf>,
-    /// Simulator config (TOML); defaults are SPEC.md's.
+    /// Simulator config (TOML); defaults are docs/TASK.md's.
     #[arg(long)]
     config: Option<PathBuf>,
 }

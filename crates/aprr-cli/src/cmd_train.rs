@@ -10,9 +10,10 @@ use std::path::PathBuf;
 /// Arguments of `aprr train`.
 #[derive(Parser)]
 pub struct Args {
-    /// Training config (TOML).
-    #[arg(long, default_value = "configs/rl_star.toml")]
-    config: PathBuf,
+    /// Training config (TOML; it may name a `base` config). Default: `configs/rl_star.toml`, or
+    /// with --resume the run's own `config.toml`.
+    #[arg(long)]
+    config: Option<PathBuf>,
     /// Run directory (config.toml, metrics.jsonl, learning_curve.svg and .png, checkpoint/,
     /// model.safetensors).
     #[arg(long)]
@@ -23,15 +24,27 @@ pub struct Args {
     /// Budget in environment steps (overrides the config's total_env_steps).
     #[arg(long)]
     total_env_steps: Option<u64>,
+    /// Print the resolved config (the `base` chain merged, defaults filled in) and exit.
+    #[arg(long)]
+    print_config: bool,
     /// Worker threads (environments and tensor kernels).
     #[arg(long, default_value_t = 2)]
     threads: usize,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut config = TrainConfig::from_toml_file(&a.config)?;
+    let path = match (&a.config, a.resume) {
+        (Some(p), _) => p.clone(),
+        (None, true) => a.out.join("config.toml"),
+        (None, false) => PathBuf::from("configs/rl_star.toml"),
+    };
+    let mut config = TrainConfig::from_toml_file(&path)?;
     if let Some(n) = a.total_env_steps {
         config.total_env_steps = n;
+    }
+    if a.print_config {
+        print!("{}", config.to_toml()?);
+        return Ok(());
     }
     anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
     rayon::ThreadPoolBuilder::new()

@@ -2,9 +2,10 @@
 //! a collision, then one to three turns in a seeded random direction, with an occasional random
 //! turn. It reads the simulator's collision flag: it is a test script, not an agent.
 
-use anyhow::Result;
-use aprr_perception::{Detections, Detector, DetectorInput, GtDetector, Vocabulary};
+use anyhow::{Context, Result};
+use aprr_perception::{Detections, Vocabulary};
 use aprr_sim::{Env, Episode};
+use aprr_sim_perception::{GtDetector, SimFrame, SimPerception};
 use aprr_types::{Action, Observation};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -30,17 +31,10 @@ pub fn record_walk(
     let mut detector = GtDetector::new();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ episode.id.0 as u64);
     let mut frames = Vec::with_capacity(steps as usize + 1);
-    let detect = |env: &Env, obs: &Observation, detector: &mut GtDetector| -> Result<Detections> {
+    let detect = |env: &Env, _obs: &Observation, detector: &mut GtDetector| -> Result<Detections> {
         let mut d = Detections::default();
-        detector.detect(
-            &DetectorInput {
-                rgb: &obs.rgb,
-                depth: &obs.depth,
-                truth: env.ground_truth(),
-            },
-            &vocab,
-            &mut d,
-        )?;
+        let frame = SimFrame::of(env).context("no frame before the episode's reset")?;
+        detector.detect(&frame, &vocab, &mut d)?;
         Ok(d)
     };
     let obs = env.reset(episode)?.clone();

@@ -12,7 +12,7 @@ pub struct EpisodeResult {
     pub home: u32,
     /// The instruction, e.g. "cup on table (then to sink)".
     pub goal: String,
-    /// SR, oriented SR, DTG, DTG-geo, PIC and SPL (SPEC section 2), as top-level JSON fields.
+    /// SR, oriented SR, DTG, DTG-geo, PIC and SPL (TASK.md section 2), as top-level JSON fields.
     #[serde(flatten)]
     pub metrics: EpisodeMetrics,
     /// Steps taken.

@@ -8,13 +8,13 @@
 
 use crate::episode_result::EpisodeResult;
 use crate::error::{EvalError, EvalResult, io_error};
-use crate::perception_factory::{PerceptionConfig, make_detector};
 use crate::report::{Summary, markdown_table, summarize};
 use crate::run_episode::run_episode;
 use crate::viz::write_viz;
 use aprr_agent::{Agent, AgentKind, RuleAgent, RuleConfig};
 use aprr_policy::{ActionSelection, RlAgent};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig};
+use aprr_sim_perception::{PerceptionConfig, make_perception};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
@@ -139,7 +139,7 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
         .collect();
     // Fail early on a bad agent or perception, before any thread starts.
     make_agent(config)?;
-    make_detector(&config.perception)?;
+    make_perception(&config.perception)?;
 
     let started = Instant::now();
     let library = Arc::new(HomeLibrary::new(config.sim.clone()));
@@ -163,7 +163,7 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
                     let env = Env::new(library.clone());
                     (
                         env,
-                        make_detector(&worker_config.perception),
+                        make_perception(&worker_config.perception),
                         make_agent(&worker_config),
                     )
                 },
@@ -231,7 +231,7 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
 
 fn run_one(
     env: &mut Env,
-    detector: &mut dyn aprr_perception::Detector,
+    detector: &mut dyn aprr_sim_perception::SimPerception,
     agent: &mut dyn Agent,
     episode: &Episode,
     config: &EvalConfig,

@@ -1,4 +1,4 @@
-//! Per-episode metrics exactly as SPEC section 2.
+//! Per-episode metrics exactly as TASK.md section 2.
 
 use aprr_sim::{EndReason, EpisodeConfig, Privileged};
 use serde::{Deserialize, Serialize};

@@ -4,7 +4,7 @@ use crate::episode_result::EpisodeResult;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// The averages of a run (SPEC section 2: per episode, then averaged over all episodes).
+/// The averages of a run (TASK.md section 2: per episode, then averaged over all episodes).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Agent name.

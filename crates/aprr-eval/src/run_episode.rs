@@ -4,8 +4,9 @@ use crate::episode_result::EpisodeResult;
 use crate::error::EvalResult;
 use crate::metrics::EpisodeMetrics;
 use aprr_agent::{Agent, Percept};
-use aprr_perception::{Detections, Detector, DetectorInput, Vocabulary};
+use aprr_perception::{Detections, Vocabulary};
 use aprr_sim::{EndReason, Env, Episode};
+use aprr_sim_perception::{SimFrame, SimPerception};
 use aprr_types::{Pose2, RgbImage};
 use std::time::Instant;
 
@@ -27,7 +28,7 @@ pub fn perception_seed(episode: &Episode) -> u64 {
 /// Runs `episode` to its end, keeping the last `keep_frames` RGB frames.
 pub fn run_episode(
     env: &mut Env,
-    detector: &mut dyn Detector,
+    detector: &mut dyn SimPerception,
     agent: &mut dyn Agent,
     episode: &Episode,
     keep_frames: usize,
@@ -51,12 +52,8 @@ pub fn run_episode(
     let last = loop {
         let action = {
             let obs = env.observation().expect("reset sets an observation");
-            let input = DetectorInput {
-                rgb: &obs.rgb,
-                depth: &obs.depth,
-                truth: env.ground_truth(),
-            };
-            detector.detect(&input, &vocabulary, &mut detections)?;
+            let frame = SimFrame::of(env).expect("reset sets an observation");
+            detector.detect(&frame, &vocabulary, &mut detections)?;
             agent.act(&Percept {
                 observation: obs,
                 detections: &detections,

@@ -3,8 +3,9 @@
 
 use aprr_agent::{AgentKind, RuleConfig};
 use aprr_eval::{EvalConfig, PerceptionConfig, evaluate, read_results};
-use aprr_perception::{PerceptionMode, SimDetectorConfig};
+use aprr_perception::PerceptionMode;
 use aprr_sim::{HomeLibrary, SimConfig, val_episodes};
+use aprr_sim_perception::SimDetectorConfig;
 use std::path::PathBuf;
 
 fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {

@@ -3,8 +3,9 @@
 
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_eval::run_episode;
-use aprr_perception::{Detections, Detector, DetectorInput, GtDetector, Vocabulary};
+use aprr_perception::{Detections, Vocabulary};
 use aprr_sim::{EndReason, Env, Episode, HomeLibrary, SimConfig, home_from_ascii};
+use aprr_sim_perception::{GtDetector, SimFrame, SimPerception};
 use aprr_types::{EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split};
 use std::sync::Arc;
 
@@ -106,17 +107,8 @@ fn an_unreachable_target_ends_with_a_reason_before_the_step_limit() {
     for _ in 0..800 {
         let action = {
             let obs = env.observation().unwrap();
-            detector
-                .detect(
-                    &DetectorInput {
-                        rgb: &obs.rgb,
-                        depth: &obs.depth,
-                        truth: env.ground_truth(),
-                    },
-                    &vocab,
-                    &mut dets,
-                )
-                .unwrap();
+            let frame = SimFrame::of(&env).unwrap();
+            detector.detect(&frame, &vocab, &mut dets).unwrap();
             agent.act(&Percept {
                 observation: obs,
                 detections: &dets,

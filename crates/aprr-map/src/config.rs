@@ -1,5 +1,5 @@
 //! Map and planner configuration (`configs/map.toml`), defaults from home-robot's OVMM heuristic
-//! agent (SPEC section 5).
+//! agent (TASK.md section 5).
 
 use crate::error::{MapError, MapResult};
 use serde::{Deserialize, Serialize};
@@ -189,16 +189,11 @@ pub struct MapFile {
 }
 
 impl MapFile {
-    /// Reads a TOML file (missing fields take defaults, unknown fields are errors).
+    /// Reads a TOML file and its `base` files (missing fields take defaults, unknown fields are errors).
     pub fn from_toml_file(path: &Path) -> MapResult<Self> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| MapError::Config {
-            field: name.clone(),
-            message: e.to_string(),
-        })?;
-        let f: Self = toml::from_str(&text).map_err(|e| MapError::Config {
-            field: name,
-            message: e.to_string(),
+        let f: Self = aprr_config::load_toml(path).map_err(|e| MapError::Config {
+            field: e.path().to_string(),
+            message: e.message().to_string(),
         })?;
         f.map.validate()?;
         Ok(f)

@@ -1,4 +1,4 @@
-//! What the agent knows about the world (SPEC section 5): a 2D semantic map at 5 cm built from
+//! What the agent knows about the world (TASK.md section 5): a 2D semantic map at 5 cm built from
 //! depth, pose and detections, the paper's visit frequency F (Eq. 3) and path density D (Eq. 4),
 //! frontiers, policy views (down-sampled global map, agent-centred local crop), and a
 //! fast-marching planner that turns a goal on the map into a discrete action.

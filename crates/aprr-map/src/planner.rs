@@ -1,4 +1,4 @@
-//! The fast-marching planner (home-robot's discrete planner, SPEC section 5): fast marching from
+//! The fast-marching planner (home-robot's discrete planner, TASK.md section 5): fast marching from
 //! the goal region over the obstacle map dilated by 3 cells (1 when replanning), a short-term
 //! goal on the 5-cell ring around the agent, and a discrete action towards it (turn when the
 //! heading error exceeds half the turn angle, else forward). Unexplored cells count as free.

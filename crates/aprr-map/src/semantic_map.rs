@@ -1,4 +1,4 @@
-//! The 2D semantic map (SPEC section 5, home-robot's defaults): depth points projected into a
+//! The 2D semantic map (TASK.md section 5, home-robot's defaults): depth points projected into a
 //! 960 x 960 global grid of 5 cm cells in the episode-start frame; channels obstacle, explored,
 //! visited, been-close and the semantic object / start receptacle / goal receptacle / others;
 //! the visit frequency F (Eq. 3) and path density D (Eq. 4, window 2 tau + 1).
@@ -300,7 +300,7 @@ impl SemanticMap {
         }
     }
 
-    /// Marks cells 0.20-0.30 m ahead of `pose`, 0.30 m wide, as blocked (SPEC section 5).
+    /// Marks cells 0.20-0.30 m ahead of `pose`, 0.30 m wide, as blocked (TASK.md section 5).
     pub fn mark_collision(&mut self, pose: Pose2) {
         let (fwd, left) = (
             Vec2::from_angle(pose.yaw),

@@ -3,20 +3,16 @@
 use crate::detection::Detections;
 use crate::error::{PerceptionError, PerceptionResult};
 use crate::vocabulary::Vocabulary;
-use aprr_sim::GroundTruth;
 use aprr_types::{DepthImage, RgbImage};
 use std::str::FromStr;
 
-/// What a detector sees: the frame, and the simulator's ground truth only where a detector that
-/// simulates from it (`gt`, `sim-detector`) is in use. Image detectors ignore `truth`.
+/// What a detector sees: the frame.
 #[derive(Clone, Copy, Debug)]
 pub struct DetectorInput<'a> {
     /// Colour, `[H, W, 3]`.
     pub rgb: &'a RgbImage,
     /// Depth, `[H, W]` metres.
     pub depth: &'a DepthImage,
-    /// Ground truth of this frame (privileged).
-    pub truth: Option<GroundTruth<'a>>,
 }
 
 /// A detector: a frame and a vocabulary in, detections out.

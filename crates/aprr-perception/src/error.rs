@@ -5,9 +5,6 @@ use thiserror::Error;
 /// Everything that can go wrong in perception, naming what was expected.
 #[derive(Debug, Error)]
 pub enum PerceptionError {
-    /// A detector that simulates from ground truth was given none.
-    #[error("the `{0}` detector needs the simulator's ground truth, and none was given")]
-    NeedsGroundTruth(&'static str),
     /// A bad detector configuration value.
     #[error("detector config `{field}`: {message}")]
     Config {

@@ -22,7 +22,7 @@ impl Category {
     }
 }
 
-/// The role of a category in the episode's goal (the semantic map's channels, SPEC section 5).
+/// The role of a category in the episode's goal (the semantic map's channels, TASK.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum GoalRole {
     /// The object to find.

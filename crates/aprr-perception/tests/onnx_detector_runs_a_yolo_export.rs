@@ -59,7 +59,6 @@ fn detections_are_decoded_suppressed_and_masked_at_frame_resolution() {
         &DetectorInput {
             rgb: &rgb,
             depth: &depth,
-            truth: None,
         },
         &vocab,
         &mut out,
@@ -103,7 +102,6 @@ fn detections_are_decoded_suppressed_and_masked_at_frame_resolution() {
         &DetectorInput {
             rgb: &rgb,
             depth: &depth,
-            truth: None,
         },
         &vocab,
         &mut again,

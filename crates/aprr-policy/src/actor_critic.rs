@@ -1,4 +1,4 @@
-//! The actor-critic network (SPEC section 6, paper Fig. 3's feature encoder): a CNN over depth +
+//! The actor-critic network (TASK.md section 6, paper Fig. 3's feature encoder): a CNN over depth +
 //! goal masks, an optional CNN over the agent-centred map, an MLP over the pose, embeddings of the
 //! goal categories and of the previous action, an LSTM cell, a categorical actor and a critic;
 //! optionally a separate STOP classifier ([`StopHead`]).

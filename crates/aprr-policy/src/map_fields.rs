@@ -1,6 +1,6 @@
 //! Planner distance fields as map inputs (ours, [`NetConfig::map_fields`]): geodesic distances
 //! on the agent's own semantic map (fast marching over the obstacle map dilated as the planner
-//! does, SPEC section 5) to the goal region of the target object seen on a start receptacle, to
+//! does, TASK.md section 5) to the goal region of the target object seen on a start receptacle, to
 //! the start receptacles the agent has not yet been close to, and to the frontier: the three
 //! kinds of goal Rule* ranks. Each field becomes a heading-up crop channel relative to the
 //! agent's own distance, and the agent's three distances become pose inputs. They read only the

@@ -1,4 +1,4 @@
-//! Sizes of the actor-critic network (SPEC section 6: every size is a config value; the defaults
+//! Sizes of the actor-critic network (TASK.md section 6: every size is a config value; the defaults
 //! train on 2 CPU cores, unlike the paper's ResNet18 + 2x512 LSTM).
 
 use crate::map_fields::{FIELD_CHANNELS, FIELD_INPUTS};
@@ -18,7 +18,7 @@ pub struct NetConfig {
     /// Width of the image feature vector.
     pub image_features: usize,
     /// Side of the agent-centred down-sampled map input (cells); 0 disables the map branch
-    /// (RL* sees no map, SPEC section 6).
+    /// (RL* sees no map, TASK.md section 6).
     pub map_size: usize,
     /// Map cells merged into one input cell (5 cm map cells: 8 gives 40 cm input cells).
     pub map_factor: usize,

@@ -2,7 +2,7 @@
 //! probability that a STOP now succeeds. It reads the trunk's features and the LSTM state, both
 //! detached (training it leaves the policy's moves as they are), the raw pose inputs (with the map
 //! fields: the agent's distance to the object seen on a start receptacle) and three statistics
-//! of the target-object mask: SPEC's success check is "near a viewpoint and the target covers >=
+//! of the target-object mask: TASK.md's success check is "near a viewpoint and the target covers >=
 //! 0.001 of the frame", which the actor's STOP probability, competing with the moves in one
 //! softmax and trained on one label per success state, learned only loosely (docs/RESULTS.md).
 
@@ -16,7 +16,7 @@ use burn::tensor::activation::relu;
 /// Statistics of the target-object mask channel the head reads (see [`mask_stats`]).
 pub const MASK_STATS: usize = 3;
 
-/// The SPEC's coverage threshold of a success (fraction of the frame).
+/// The TASK.md's coverage threshold of a success (fraction of the frame).
 const COVERAGE_THRESHOLD: f32 = 0.001;
 
 /// The classifier.
@@ -60,7 +60,7 @@ impl StopHead {
     }
 }
 
-/// `[n, 3]` per observation: ln(1 + coverage / 0.001) of the target-object mask (the SPEC's
+/// `[n, 3]` per observation: ln(1 + coverage / 0.001) of the target-object mask (the TASK.md's
 /// threshold at ln 2), and the mask-weighted mean and the minimum of the depth channel (depth /
 /// max depth) over the cells the mask touches, 1 where the mask is empty.
 pub fn mask_stats(config: &NetConfig, obs: &ObsBatch, device: &Device) -> Tensor<2> {

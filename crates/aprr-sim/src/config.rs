@@ -1,10 +1,10 @@
-//! Simulator configuration with SPEC.md defaults; loaded from TOML (`configs/sim.toml`).
+//! Simulator configuration with docs/TASK.md defaults; loaded from TOML (`configs/sim.toml`).
 
 use crate::error::{SimError, SimResult};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Head camera (SPEC section 1, Stretch in OVMM; default resolution of the built-in benchmark).
+/// Head camera (TASK.md section 1, Stretch in OVMM; default resolution of the built-in benchmark).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraConfig {
@@ -22,11 +22,11 @@ pub struct CameraConfig {
     pub max_depth_m: f32,
 }
 
-/// Navigation and motion (SPEC sections 1 and 3).
+/// Navigation and motion (TASK.md sections 1 and 3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NavConfig {
-    /// Navigable-grid cell size in metres (0.05, SPEC section 3).
+    /// Navigable-grid cell size in metres (0.05, TASK.md section 3).
     pub cell_m: f32,
     /// Agent radius for collision in metres (0.3, OVMM).
     pub agent_radius_m: f32,
@@ -38,7 +38,7 @@ pub struct NavConfig {
     pub turn_deg: f32,
 }
 
-/// Episode definition (SPEC section 1).
+/// Episode definition (TASK.md section 1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EpisodeConfig {
@@ -54,7 +54,7 @@ pub struct EpisodeConfig {
     pub success_distance_m: f32,
     /// Success needs the target to cover this fraction of the final frame (0.001, OVMM).
     pub success_min_coverage: f32,
-    /// Start poses are at least this geodesic distance from every viewpoint, metres (3.0, SPEC).
+    /// Start poses are at least this geodesic distance from every viewpoint, metres (3.0, TASK.md).
     pub min_start_geodesic_m: f32,
     /// Oriented success needs |yaw - viewpoint yaw| below this, degrees (15, paper Eq. 9).
     pub oriented_success_deg: f32,
@@ -134,15 +134,14 @@ impl CameraConfig {
 }
 
 impl SimConfig {
-    /// Reads a TOML file; missing fields take their defaults, unknown fields are errors.
+    /// Reads a TOML file (and the `base` files it names); missing fields take their defaults, unknown fields are errors.
     pub fn from_toml_file(path: &Path) -> SimResult<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let config: SimConfig = toml::from_str(&text).map_err(|e| SimError::Config {
-            field: path.display().to_string(),
-            message: e.to_string(),
+        let config: SimConfig = aprr_config::load_toml(path).map_err(|e| match e {
+            aprr_config::ConfigFileError::Read { path, message } => SimError::Io { path, message },
+            aprr_config::ConfigFileError::Invalid { path, message } => SimError::Config {
+                field: path,
+                message,
+            },
         })?;
         config.validate()?;
         Ok(config)

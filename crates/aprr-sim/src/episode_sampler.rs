@@ -1,4 +1,4 @@
-//! Episode sampling (SPEC sections 1 and 3): a goal whose candidates have viewpoints, and a
+//! Episode sampling (TASK.md sections 1 and 3): a goal whose candidates have viewpoints, and a
 //! navigable start at least 3 m geodesic from every viewpoint, uniform over such cells.
 //! `val` is a fixed set of 400 episodes over its 12 homes; `train` samples on demand from a seed.
 

@@ -1,6 +1,6 @@
 //! Floor plans: a rectangular footprint of 100-300 m^2 split into 4-10 rooms by recursive
 //! partition, rooms typed by size, doors on a random spanning tree of the room adjacency plus
-//! a few extra ones, and walls with gaps for the doors (SPEC section 3).
+//! a few extra ones, and walls with gaps for the doors (TASK.md section 3).
 
 use crate::room::{Door, Room, RoomKind};
 use crate::shape::{Cuboid, Rect};

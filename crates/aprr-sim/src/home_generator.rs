@@ -1,4 +1,4 @@
-//! The procedural home generator (SPEC section 3): floor plan, furniture by room type, small
+//! The procedural home generator (TASK.md section 3): floor plan, furniture by room type, small
 //! objects on receptacle surfaces, the navigable grid, validation, and viewpoints.
 //!
 //! Home k of a split is a pure function of (split, k, [`GENERATOR_VERSION`]): every random draw
@@ -33,7 +33,7 @@ const MIN_ROOM_CELLS: usize = 200;
 /// Attempts before giving up on a home.
 const MAX_ATTEMPTS: u32 = 32;
 
-/// Homes per split (SPEC section 3, the paper's protocol).
+/// Homes per split (TASK.md section 3, the paper's protocol).
 pub fn homes_in_split(split: Split) -> u32 {
     match split {
         Split::Train => 38,

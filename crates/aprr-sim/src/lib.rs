@@ -1,4 +1,4 @@
-//! The built-in OVMM-like simulator of aprr (SPEC sections 1 and 3).
+//! The built-in OVMM-like simulator of aprr (TASK.md sections 1 and 3).
 //!
 //! Data flow: [`generate_home`] builds a [`Home`] (floor plan, furniture, objects, navigable grid,
 //! viewpoints) from (split, index, generator version); episode sets pick goals and start poses in

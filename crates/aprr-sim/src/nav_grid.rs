@@ -1,4 +1,4 @@
-//! The navigable grid: 5 cm cells of free floor eroded by the agent radius (SPEC section 3).
+//! The navigable grid: 5 cm cells of free floor eroded by the agent radius (TASK.md section 3).
 //!
 //! A cell is blocked when it lies outside the floor area or under a solid that starts below the
 //! agent's height; cells are rasterised conservatively (any overlap blocks). A cell is navigable

@@ -1,5 +1,5 @@
 //! The small-object catalogue: which OVMM object categories the built-in homes use, their shapes
-//! and sizes (5-30 cm, SPEC section 3) and the rooms they are most often found in.
+//! and sizes (5-30 cm, TASK.md section 3) and the rooms they are most often found in.
 
 use crate::room::RoomKind;
 use aprr_types::ObjectCategory;

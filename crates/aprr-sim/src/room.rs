@@ -2,7 +2,7 @@
 
 use crate::shape::Rect;
 
-/// Room types of the built-in homes (SPEC section 3).
+/// Room types of the built-in homes (TASK.md section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum RoomKind {
     /// Living room.
@@ -61,7 +61,7 @@ pub struct Door {
     pub along_y: bool,
     /// The wall line's constant coordinate (x when `along_y`, else y), m.
     pub line: f32,
-    /// Start and end of the opening along the wall, m (width 0.9-1.2 m, SPEC section 3).
+    /// Start and end of the opening along the wall, m (width 0.9-1.2 m, TASK.md section 3).
     pub span: (f32, f32),
 }
 

@@ -1,4 +1,4 @@
-//! The solids scenes are made of: axis-aligned cuboids and vertical cylinders (SPEC section 3).
+//! The solids scenes are made of: axis-aligned cuboids and vertical cylinders (TASK.md section 3).
 //! Units: metres, world frame with z up and the floor at z = 0.
 
 use glam::{Vec2, Vec3};

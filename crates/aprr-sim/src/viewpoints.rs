@@ -1,4 +1,4 @@
-//! Viewpoints of objects (OVMM, SPEC section 1): points of a 0.15 m world-aligned grid over the
+//! Viewpoints of objects (OVMM, TASK.md section 1): points of a 0.15 m world-aligned grid over the
 //! object's footprint grown by 1 m that are navigable (in the main region), within 1 m of the
 //! object, and from which the object covers at least 0.001 of a 160x120 frame when facing it.
 

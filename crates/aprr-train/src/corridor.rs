@@ -5,6 +5,7 @@
 //! pose input the position. Reward: +1 per cell of progress, +10 on success, -0.005 per step.
 
 use crate::error::{TrainError, TrainResult};
+use crate::label_source::LabelSource;
 use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
 use aprr_policy::{NetConfig, ObsBatch};
 use aprr_types::Action;
@@ -137,7 +138,9 @@ impl VecEnv for CorridorEnvs {
     fn timings(&self) -> EnvTimings {
         EnvTimings::default()
     }
+}
 
+impl LabelSource for CorridorEnvs {
     /// The expert walks to the end and stops.
     fn expert_actions(&self, out: &mut [Action]) -> bool {
         for (a, &p) in out.iter_mut().zip(&self.pos) {

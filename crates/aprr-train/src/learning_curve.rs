@@ -5,7 +5,7 @@
 //! fonts are needed.
 
 use crate::error::{TrainError, TrainResult};
-use crate::trainer::UpdateMetrics;
+use crate::update_metrics::UpdateMetrics;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder};
 use plotters::coord::Shift;

@@ -1,4 +1,4 @@
-//! PPO training of the neural policies (SPEC section 7), CleanRL / DD-PPO style: vectorized
+//! PPO training of the neural policies (TASK.md section 7), CleanRL / DD-PPO style: vectorized
 //! environments with auto-reset ([`VecEnv`]: the ObjectNav task and a tiny corridor for tests),
 //! rollout storage, GAE, the clipped PPO losses, global-norm gradient clipping, Adam, resumable
 //! checkpoints, `metrics.jsonl` and learning curves.
@@ -7,28 +7,41 @@ mod corridor;
 mod error;
 mod gae;
 mod grad_clip;
+mod imitation;
+mod label_source;
 mod learning_curve;
 mod objectnav_envs;
+mod ppo;
 mod ppo_loss;
 mod rollout;
+mod stop_head_training;
 mod train_checkpoint;
 mod train_config;
 mod train_run;
 mod trainer;
+mod training_phase;
+mod update_metrics;
 mod vec_env;
 
 pub use corridor::CorridorEnvs;
 pub use error::{TrainError, TrainResult};
 pub use gae::compute_gae;
 pub use grad_clip::{clip_global_norm, global_norm};
+pub use imitation::ImitationStats;
+pub use label_source::LabelSource;
 pub use learning_curve::{write_learning_curve, write_learning_curves};
 pub use objectnav_envs::ObjectNavEnvs;
+pub use ppo::PpoStats;
 pub use ppo_loss::{LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss};
 pub use rollout::{Rollout, explained_variance};
+pub use stop_head_training::StopHeadStats;
 pub use train_checkpoint::{
     TRAIN_CHECKPOINT_VERSION, load_train_checkpoint, save_train_checkpoint,
 };
-pub use train_config::{TaskConfig, TrainConfig};
+pub use train_config::{
+    ImitationConfig, OptimizerConfig, PpoConfig, StopHeadTrainingConfig, TaskConfig, TrainConfig,
+};
 pub use train_run::{RunOptions, read_metrics, run_training};
-pub use trainer::{STATS_WINDOW, Trainer, TrainerState, UpdateMetrics};
+pub use trainer::{STATS_WINDOW, Trainer, TrainerState};
+pub use update_metrics::UpdateMetrics;
 pub use vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};

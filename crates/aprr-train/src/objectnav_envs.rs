@@ -5,17 +5,19 @@
 //! the `gt` detector.
 
 use crate::error::{TrainError, TrainResult};
+use crate::label_source::LabelSource;
 use crate::train_config::{TaskConfig, TrainConfig};
 use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
+use aprr_map::MapFile;
 use aprr_map::{MapConfig, SemanticMap};
-use aprr_perception::{
-    Detections, Detector, DetectorInput, GtDetector, PerceptionMode, SimDetector,
-    SimDetectorConfig, Vocabulary,
-};
+use aprr_perception::{Detections, PerceptionMode, Vocabulary};
 use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
 use aprr_sim::{
     EndReason, Env, Episode, HomeLibrary, SimConfig, train_episode, train_episode_prepared,
+};
+use aprr_sim_perception::{
+    PerceptionConfig, SimDetectorConfig, SimFrame, SimPerception, make_perception,
 };
 use aprr_types::Action;
 use rayon::prelude::*;
@@ -29,7 +31,7 @@ fn perception_seed(episode: &Episode) -> u64 {
 
 struct Slot {
     env: Env,
-    detector: Box<dyn Detector>,
+    detector: Box<dyn SimPerception>,
     map: Option<SemanticMap>,
     vocabulary: Vocabulary,
     detections: Detections,
@@ -44,8 +46,56 @@ struct Slot {
     /// Rule*, run on the same percepts, when behaviour cloning needs an expert.
     expert: Option<RuleAgent>,
     expert_action: Action,
-    /// The expert's label is STOP wherever stopping would succeed (`bc_stop_on_success`).
+    /// The expert's label is STOP wherever stopping would succeed (`imitation.stop_on_success`).
     stop_on_success: bool,
+}
+
+/// The components' configs a task names (`task.sim_config`, ...; the defaults where `""`).
+struct Components {
+    sim: SimConfig,
+    map: MapConfig,
+    rule: RuleConfig,
+    perception: PerceptionConfig,
+}
+
+impl Components {
+    fn read(task: &TaskConfig) -> TrainResult<Self> {
+        let path = |p: &str| (!p.is_empty()).then(|| std::path::PathBuf::from(p));
+        let mut sim = match path(&task.sim_config) {
+            Some(p) => SimConfig::from_toml_file(&p)?,
+            None => SimConfig::default(),
+        };
+        sim.episode.max_steps = task.max_steps;
+        let map = match path(&task.map_config) {
+            Some(p) => MapFile::from_toml_file(&p)?.map,
+            None => MapConfig::default(),
+        };
+        let rule = match path(&task.rule_config) {
+            Some(p) => RuleConfig::from_toml_file(&p)?,
+            None => RuleConfig::default(),
+        };
+        let mode: PerceptionMode = task.perception.parse()?;
+        if mode == PerceptionMode::Onnx {
+            return Err(TrainError::Config {
+                field: "task.perception".into(),
+                message: "training with the onnx detector is not supported: use gt or sim-detector"
+                    .into(),
+            });
+        }
+        let sim_detector = match path(&task.detector_config) {
+            Some(p) => SimDetectorConfig::from_toml_file(&p)?,
+            None => SimDetectorConfig::default(),
+        };
+        Ok(Self {
+            sim,
+            map,
+            rule,
+            perception: PerceptionConfig {
+                sim_detector,
+                ..PerceptionConfig::of_mode(mode)
+            },
+        })
+    }
 }
 
 /// The training environments.
@@ -60,7 +110,7 @@ pub struct ObjectNavEnvs {
 impl ObjectNavEnvs {
     /// `config.num_envs` environments on the train episode stream of `config.seed`, with the
     /// network's map branch deciding whether each keeps a semantic map; with behaviour cloning
-    /// (`bc_env_steps > 0`) each also runs Rule* on its percepts, as the expert.
+    /// (`imitation.env_steps > 0`) each also runs Rule* on its percepts, as the expert.
     pub fn new(config: &TrainConfig) -> TrainResult<Self> {
         let (n, task, net, seed) = (
             config.num_envs,
@@ -68,30 +118,17 @@ impl ObjectNavEnvs {
             &config.net,
             config.seed,
         );
-        let with_expert = config.bc_env_steps > 0;
-        let mut sim = SimConfig::default();
-        sim.episode.max_steps = task.max_steps;
-        let library = Arc::new(HomeLibrary::new(sim));
-        let mode: PerceptionMode = task.perception.parse()?;
+        let with_expert = config.imitation.env_steps > 0;
+        let c = Components::read(&task)?;
+        let library = Arc::new(HomeLibrary::new(c.sim.clone()));
         let episodes: Vec<Episode> = (0..n as u64)
             .map(|k| train_episode(&library, seed, k))
             .collect::<Result<_, _>>()?;
         let mut slots = Vec::with_capacity(n);
         for episode in &episodes {
-            let detector: Box<dyn Detector> = match mode {
-                PerceptionMode::Gt => Box::new(GtDetector::new()),
-                PerceptionMode::SimDetector => {
-                    Box::new(SimDetector::new(SimDetectorConfig::default(), 0)?)
-                }
-                PerceptionMode::Onnx => {
-                    return Err(TrainError::Config {
-                        field: "task.perception".into(),
-                        message: "training with the onnx detector is not supported: use gt or sim-detector".into(),
-                    });
-                }
-            };
+            let detector = make_perception(&c.perception)?;
             let map = if net.map_size > 0 {
-                Some(SemanticMap::new(MapConfig::default())?)
+                Some(SemanticMap::new(c.map.clone())?)
             } else {
                 None
             };
@@ -109,12 +146,12 @@ impl ObjectNavEnvs {
                 sim_s: 0.0,
                 perception_s: 0.0,
                 expert: if with_expert {
-                    Some(RuleAgent::new(RuleConfig::default())?)
+                    Some(RuleAgent::new(c.rule.clone())?)
                 } else {
                     None
                 },
                 expert_action: Action::Stop,
-                stop_on_success: config.bc_stop_on_success,
+                stop_on_success: config.imitation.stop_on_success,
             });
         }
         slots
@@ -167,13 +204,9 @@ impl Slot {
     fn perceive(&mut self) -> TrainResult<()> {
         let t = Instant::now();
         let obs = self.env.observation().expect("a running episode");
-        let input = DetectorInput {
-            rgb: &obs.rgb,
-            depth: &obs.depth,
-            truth: self.env.ground_truth(),
-        };
+        let frame = SimFrame::of(&self.env).expect("a running episode");
         self.detector
-            .detect(&input, &self.vocabulary, &mut self.detections)?;
+            .detect(&frame, &self.vocabulary, &mut self.detections)?;
         if let Some(m) = &mut self.map {
             m.update(
                 obs,
@@ -370,6 +403,15 @@ impl VecEnv for ObjectNavEnvs {
         Ok(())
     }
 
+    fn timings(&self) -> EnvTimings {
+        EnvTimings {
+            sim_s: self.slots.iter().map(|s| s.sim_s).sum(),
+            perception_s: self.slots.iter().map(|s| s.perception_s).sum(),
+        }
+    }
+}
+
+impl LabelSource for ObjectNavEnvs {
     fn expert_actions(&self, out: &mut [Action]) -> bool {
         if self.slots.iter().any(|s| s.expert.is_none()) {
             return false;
@@ -392,28 +434,27 @@ impl VecEnv for ObjectNavEnvs {
             s.expert = None;
         }
     }
-
-    fn timings(&self) -> EnvTimings {
-        EnvTimings {
-            sim_s: self.slots.iter().map(|s| s.sim_s).sum(),
-            perception_s: self.slots.iter().map(|s| s.perception_s).sum(),
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// With `bc_stop_on_success`, the label is STOP exactly where the simulator says a STOP
+    /// With `imitation.stop_on_success`, the label is STOP exactly where the simulator says a STOP
     /// succeeds (and where Rule* stops); driven by its labels, the episode ends in a success.
     #[test]
     fn stop_labels_follow_the_success_check() {
         let config = TrainConfig {
             num_envs: 1,
-            minibatches: 1,
-            bc_env_steps: 1,
-            bc_stop_on_success: true,
+            optimizer: crate::OptimizerConfig {
+                minibatches: 1,
+                ..Default::default()
+            },
+            imitation: crate::ImitationConfig {
+                env_steps: 1,
+                stop_on_success: true,
+                ..Default::default()
+            },
             ..TrainConfig::default()
         };
         let mut envs = ObjectNavEnvs::new(&config).unwrap();

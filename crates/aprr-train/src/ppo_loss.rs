@@ -6,7 +6,7 @@ use aprr_policy::burn::prelude::*;
 use aprr_policy::burn::tensor::activation::{log_sigmoid, log_softmax};
 use aprr_policy::{float_tensor, int_tensor};
 
-/// Coefficients of the loss (SPEC section 7).
+/// Coefficients of the loss (TASK.md section 7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LossCoefficients {
     /// Surrogate (and value) clip range (0.2).

@@ -101,7 +101,7 @@ pub fn load_train_checkpoint<E: VecEnv>(trainer: &mut Trainer<E>, dir: &Path) ->
         .load_from(&mut store)
         .map_err(|e| bad(format!("model.bpk: {e}")))?;
     let optimizer = AdamConfig::new()
-        .with_epsilon(file.config.adam_eps)
+        .with_epsilon(file.config.optimizer.adam_eps)
         .init()
         .load(dir.join("optimizer.bpk"))
         .map_err(|e| bad(format!("optimizer.bpk: {e}")))?;

@@ -1,5 +1,7 @@
-//! The training configuration (`configs/rl_star.toml`): PPO's hyperparameters with SPEC section
-//! 7's defaults, the network's sizes and the task.
+//! The training configuration (`configs/rl_star.toml`), in sections: the run itself at the top,
+//! then `[optimizer]` (shared by every phase), `[ppo]`, `[imitation]` (behaviour cloning / DAgger
+//! from Rule*), `[stop_head]`, `[net]` and `[task]`. Defaults are docs/TASK.md section 7's.
+//! A file may name a `base` config and hold only what it changes (`aprr-config`).
 
 use crate::error::{TrainError, TrainResult};
 use aprr_policy::NetConfig;
@@ -13,29 +15,59 @@ pub struct TrainConfig {
     /// Seed of everything random in the run: weights, action sampling, minibatch order and the
     /// training episode stream.
     pub seed: u64,
-    /// Environments stepped in parallel (N).
+    /// Environments stepped in parallel (N; 8).
     pub num_envs: usize,
-    /// Steps per environment per rollout (128).
+    /// Steps per environment per rollout (128, TASK.md section 7).
     pub rollout_steps: usize,
-    /// Budget: environment steps to train for.
+    /// Budget: environment steps to train for (2 M).
     pub total_env_steps: u64,
-    /// Adam learning rate (3e-4).
+    /// Write a checkpoint every this many updates (10).
+    pub checkpoint_every: u64,
+    /// Weights (a `model.safetensors` or checkpoint written by `aprr train`, same `[net]`) to
+    /// start from instead of the seed's initialisation; `""` = none. Counters, optimizer and
+    /// schedules start fresh.
+    pub init_weights: String,
+    /// Adam and the gradient steps, shared by every phase.
+    pub optimizer: OptimizerConfig,
+    /// PPO's loss and advantages.
+    pub ppo: PpoConfig,
+    /// Behaviour cloning / DAgger from Rule* before PPO (ours).
+    pub imitation: ImitationConfig,
+    /// Training a separate STOP head on a frozen policy (ours).
+    pub stop_head: StopHeadTrainingConfig,
+    /// The network.
+    pub net: NetConfig,
+    /// The task.
+    pub task: TaskConfig,
+}
+
+/// Adam and the passes over each rollout, for every phase.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OptimizerConfig {
+    /// Adam learning rate (3e-4, TASK.md section 7).
     pub lr: f64,
-    /// Adam epsilon (1e-5).
+    /// Adam epsilon (1e-5, TASK.md section 7).
     pub adam_eps: f32,
-    /// PPO clip range of the ratio and of the value (0.2).
-    pub clip: f32,
-    /// Epochs over each rollout (2).
+    /// Global gradient norm clip (0.2, TASK.md section 7).
+    pub max_grad_norm: f32,
+    /// Epochs over each rollout (2, TASK.md section 7).
     pub epochs: usize,
-    /// Minibatches per epoch, split by environment so sequences stay whole (2).
+    /// Minibatches per epoch, split by environment so sequences stay whole (2, TASK.md section 7).
     pub minibatches: usize,
+}
+
+/// PPO (TASK.md section 7, DD-PPO's reference values).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Clip range of the ratio and of the value (0.2).
+    pub clip: f32,
     /// Value loss coefficient (0.5).
     pub value_coef: f32,
     /// Entropy coefficient (0.001).
     pub entropy_coef: f32,
-    /// Global gradient norm clip (0.2).
-    pub max_grad_norm: f32,
-    /// Discount (0.99).
+    /// Discount (0.99); also discounts the returns the critic regresses on in imitation.
     pub gamma: f32,
     /// GAE lambda (0.95).
     pub gae_lambda: f32,
@@ -43,52 +75,51 @@ pub struct TrainConfig {
     pub clip_value_loss: bool,
     /// Normalise advantages per minibatch (CleanRL: true).
     pub normalize_advantages: bool,
-    /// Write a checkpoint every this many updates.
-    pub checkpoint_every: u64,
-    /// Behaviour cloning from Rule* before PPO (ours, not the paper's RL*): environment steps
-    /// whose expert actions the policy learns by cross-entropy (the critic starts learning with
-    /// PPO); 0 trains with PPO from scratch.
-    pub bc_env_steps: u64,
-    /// The share of executed actions that are the expert's at the end of behaviour cloning: it
-    /// falls linearly from 1 at the start to this value, the policy's own samples making up the
-    /// rest while the expert still labels every step (DAgger, Ross et al. 2011). 1 = plain
-    /// behaviour cloning, the expert drives throughout.
-    pub bc_expert_share_end: f32,
-    /// Behaviour cloning: weight of the steps whose image shows the target object (the approach
-    /// and the STOP decision, a small share of the steps) relative to the others (1 = plain
-    /// cross-entropy).
-    pub bc_visible_weight: f32,
-    /// Behaviour cloning: extra weight of the expert's STOP labels (one per episode), multiplied
-    /// with the visibility weight (1 = none).
-    pub bc_stop_weight: f32,
-    /// Behaviour cloning: coefficient of the critic's value loss on the executed actions'
-    /// returns, so the critic is warm when PPO starts (0 = the critic starts with PPO).
-    pub bc_value_coef: f32,
-    /// Behaviour cloning: the label (and, when the expert drives, the action) is STOP wherever
-    /// stopping would succeed (the simulator's privileged check: within 0.1 m of a viewpoint,
-    /// target in view), besides the expert's own STOPs, so STOP is taught by one visual criterion
-    /// instead of the expert's map-based rule (ours).
-    pub bc_stop_on_success: bool,
-    /// Weights (a `model.safetensors` or checkpoint written by `aprr train`, same `[net]`) to
-    /// start from instead of the seed's initialisation; `""` = none. Counters, optimizer and
-    /// schedules start fresh.
-    pub init_weights: String,
-    /// STOP-head training (ours; needs `net.stop_head` > 0, `init_weights` and no behaviour
-    /// cloning): the first this many environment steps train only the STOP head, by binary
-    /// cross-entropy on the simulator's success check at every step, the rest of the network
-    /// frozen and the policy driving with its own moves (it never STOPs, so the episodes run to
-    /// the step limit and visit the target's surroundings at length); 0 = none.
-    pub stop_head_env_steps: u64,
-    /// STOP-head training: weight of the steps where a STOP would succeed relative to the others
-    /// (1 = the head learns the success probability itself).
-    pub stop_head_positive_weight: f32,
-    /// The network.
-    pub net: NetConfig,
-    /// The task.
-    pub task: TaskConfig,
 }
 
-/// The ObjectNav training task (RL*: habitat's nav-to-object reward).
+/// Behaviour cloning / DAgger from Rule* (ours, not the paper's RL*).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImitationConfig {
+    /// Environment steps whose expert actions the policy learns by cross-entropy before PPO;
+    /// 0 trains with PPO from scratch (0).
+    pub env_steps: u64,
+    /// The share of executed actions that are the expert's at the end of imitation: it falls
+    /// linearly from 1 at the start to this value, the policy's own samples making up the rest
+    /// while the expert still labels every step (DAgger, Ross et al. 2011). 1 = plain behaviour
+    /// cloning, the expert drives throughout (1).
+    pub expert_share_end: f32,
+    /// Weight of the steps whose image shows the target object (the approach and the STOP
+    /// decision, a small share of the steps) relative to the others (1 = plain cross-entropy).
+    pub visible_weight: f32,
+    /// Extra weight of the STOP labels, multiplied with the visibility weight (1 = none).
+    pub stop_weight: f32,
+    /// Coefficient of the critic's value loss on the executed actions' returns, so the critic is
+    /// warm when PPO starts (0 = the critic starts with PPO).
+    pub value_coef: f32,
+    /// The label (and, when the expert drives, the action) is STOP wherever stopping would
+    /// succeed (the simulator's privileged check: within 0.1 m of a viewpoint, target in view),
+    /// besides the expert's own STOPs, so STOP is taught by one visual criterion instead of the
+    /// expert's map-based rule (false).
+    pub stop_on_success: bool,
+}
+
+/// Training the STOP head alone (ours; needs `net.stop_head` > 0, `init_weights` and no imitation).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StopHeadTrainingConfig {
+    /// The first this many environment steps train only the STOP head, by binary cross-entropy
+    /// on the simulator's success check at every step, the rest of the network frozen and the
+    /// policy driving with its own moves (it never STOPs, so the episodes run to the step limit
+    /// and visit the target's surroundings at length); 0 = none (0).
+    pub env_steps: u64,
+    /// Weight of the steps where a STOP would succeed relative to the others (1 = the head
+    /// learns the success probability itself).
+    pub positive_weight: f32,
+}
+
+/// The ObjectNav training task (RL*: habitat's nav-to-object reward) and the components'
+/// config files.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TaskConfig {
@@ -102,6 +133,65 @@ pub struct TaskConfig {
     pub success_reward: f32,
     /// Weight of the decrease of the geodesic distance to the nearest viewpoint (1.0 per m).
     pub distance_weight: f32,
+    /// The simulator's config file (`configs/sim.toml` format); `""` = the defaults. Its
+    /// `episode.max_steps` is replaced by `max_steps`.
+    pub sim_config: String,
+    /// The semantic map's and planner's config file (`configs/map.toml` format); `""` = the
+    /// defaults.
+    pub map_config: String,
+    /// The expert's (Rule*'s) config file (`configs/rule.toml` format); `""` = the defaults.
+    pub rule_config: String,
+    /// The simulated detector's config file (`configs/sim_detector.toml` format), read with
+    /// `perception = "sim-detector"`; `""` = the defaults.
+    pub detector_config: String,
+}
+
+impl Default for OptimizerConfig {
+    fn default() -> Self {
+        Self {
+            lr: 3e-4,
+            adam_eps: 1e-5,
+            max_grad_norm: 0.2,
+            epochs: 2,
+            minibatches: 2,
+        }
+    }
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            clip: 0.2,
+            value_coef: 0.5,
+            entropy_coef: 0.001,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_value_loss: true,
+            normalize_advantages: true,
+        }
+    }
+}
+
+impl Default for ImitationConfig {
+    fn default() -> Self {
+        Self {
+            env_steps: 0,
+            expert_share_end: 1.0,
+            visible_weight: 1.0,
+            stop_weight: 1.0,
+            value_coef: 0.0,
+            stop_on_success: false,
+        }
+    }
+}
+
+impl Default for StopHeadTrainingConfig {
+    fn default() -> Self {
+        Self {
+            env_steps: 0,
+            positive_weight: 1.0,
+        }
+    }
 }
 
 impl Default for TaskConfig {
@@ -112,6 +202,10 @@ impl Default for TaskConfig {
             slack_reward: -0.005,
             success_reward: 10.0,
             distance_weight: 1.0,
+            sim_config: String::new(),
+            map_config: String::new(),
+            rule_config: String::new(),
+            detector_config: String::new(),
         }
     }
 }
@@ -123,28 +217,12 @@ impl Default for TrainConfig {
             num_envs: 8,
             rollout_steps: 128,
             total_env_steps: 2_000_000,
-            lr: 3e-4,
-            adam_eps: 1e-5,
-            clip: 0.2,
-            epochs: 2,
-            minibatches: 2,
-            value_coef: 0.5,
-            entropy_coef: 0.001,
-            max_grad_norm: 0.2,
-            gamma: 0.99,
-            gae_lambda: 0.95,
-            clip_value_loss: true,
-            normalize_advantages: true,
             checkpoint_every: 10,
-            bc_env_steps: 0,
-            bc_expert_share_end: 1.0,
-            bc_visible_weight: 1.0,
-            bc_stop_weight: 1.0,
-            bc_value_coef: 0.0,
-            bc_stop_on_success: false,
             init_weights: String::new(),
-            stop_head_env_steps: 0,
-            stop_head_positive_weight: 1.0,
+            optimizer: OptimizerConfig::default(),
+            ppo: PpoConfig::default(),
+            imitation: ImitationConfig::default(),
+            stop_head: StopHeadTrainingConfig::default(),
             net: NetConfig::default(),
             task: TaskConfig::default(),
         }
@@ -152,16 +230,27 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
-    /// Reads a TOML file (missing fields take defaults, unknown fields are errors) and checks it.
+    /// Reads a TOML file and the chain of `base` files it names (missing fields take defaults,
+    /// unknown fields are errors) and checks it.
     pub fn from_toml_file(path: &Path) -> TrainResult<Self> {
         let err = |message: String| TrainError::Config {
             field: path.display().to_string(),
             message,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
-        let c: Self = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+        let c: Self = aprr_config::load_toml(path).map_err(|e| TrainError::Config {
+            field: e.path().to_string(),
+            message: e.message().to_string(),
+        })?;
         c.validate().map_err(|e| err(e.to_string()))?;
         Ok(c)
+    }
+
+    /// The resolved config as TOML (what a run writes to its `config.toml`).
+    pub fn to_toml(&self) -> TrainResult<String> {
+        toml::to_string(self).map_err(|e| TrainError::Config {
+            field: "config".into(),
+            message: e.to_string(),
+        })
     }
 
     /// Checks every value, naming the first bad field and what was expected.
@@ -172,50 +261,37 @@ impl TrainConfig {
                 message,
             })
         };
-        if self.num_envs == 0 || self.rollout_steps == 0 || self.epochs == 0 {
+        let o = &self.optimizer;
+        if self.num_envs == 0 || self.rollout_steps == 0 || o.epochs == 0 {
             return bad(
-                "num_envs / rollout_steps / epochs",
+                "num_envs / rollout_steps / optimizer.epochs",
                 "expected positive counts".into(),
             );
         }
-        if self.minibatches == 0 || !self.num_envs.is_multiple_of(self.minibatches) {
+        if o.minibatches == 0 || !self.num_envs.is_multiple_of(o.minibatches) {
             return bad(
-                "minibatches",
+                "optimizer.minibatches",
                 format!(
                     "{} does not divide num_envs = {} (minibatches are whole environments)",
-                    self.minibatches, self.num_envs
+                    o.minibatches, self.num_envs
                 ),
             );
         }
         let positive = |x: f64| x > 0.0 && x.is_finite();
-        if !positive(self.lr) || !positive(self.clip as f64) || !positive(self.max_grad_norm as f64)
-        {
-            return bad("lr / clip / max_grad_norm", "expected > 0".into());
-        }
-        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
-            return bad("gamma / gae_lambda", "expected values in [0, 1]".into());
-        }
-        if !(0.0..=1.0).contains(&self.bc_expert_share_end) {
+        if !positive(o.lr) || !positive(self.ppo.clip as f64) || !positive(o.max_grad_norm as f64) {
             return bad(
-                "bc_expert_share_end",
-                format!("{}, expected a share in [0, 1]", self.bc_expert_share_end),
+                "optimizer.lr / ppo.clip / optimizer.max_grad_norm",
+                "expected > 0".into(),
             );
         }
-        let weights = [
-            ("bc_visible_weight", self.bc_visible_weight),
-            ("bc_stop_weight", self.bc_stop_weight),
-        ];
-        for (field, w) in weights {
-            if !(w.is_finite() && w > 0.0) {
-                return bad(field, format!("{w}, expected a weight > 0"));
-            }
-        }
-        if !(self.bc_value_coef.is_finite() && self.bc_value_coef >= 0.0) {
+        let p = &self.ppo;
+        if !(0.0..=1.0).contains(&p.gamma) || !(0.0..=1.0).contains(&p.gae_lambda) {
             return bad(
-                "bc_value_coef",
-                format!("{}, expected >= 0", self.bc_value_coef),
+                "ppo.gamma / ppo.gae_lambda",
+                "expected values in [0, 1]".into(),
             );
         }
+        self.validate_imitation()?;
         self.validate_stop_head()?;
         if self.checkpoint_every == 0 {
             return bad("checkpoint_every", "expected at least 1".into());
@@ -235,26 +311,56 @@ impl TrainConfig {
         })
     }
 
-    /// Checks the STOP-head training fields against the rest.
+    /// Checks the `[imitation]` fields.
+    fn validate_imitation(&self) -> TrainResult<()> {
+        let bad = |field: &str, message: String| {
+            Err(TrainError::Config {
+                field: format!("imitation.{field}"),
+                message,
+            })
+        };
+        let i = &self.imitation;
+        if !(0.0..=1.0).contains(&i.expert_share_end) {
+            return bad(
+                "expert_share_end",
+                format!("{}, expected a share in [0, 1]", i.expert_share_end),
+            );
+        }
+        for (field, w) in [
+            ("visible_weight", i.visible_weight),
+            ("stop_weight", i.stop_weight),
+        ] {
+            if !(w.is_finite() && w > 0.0) {
+                return bad(field, format!("{w}, expected a weight > 0"));
+            }
+        }
+        if !(i.value_coef.is_finite() && i.value_coef >= 0.0) {
+            return bad("value_coef", format!("{}, expected >= 0", i.value_coef));
+        }
+        Ok(())
+    }
+
+    /// Checks the `[stop_head]` fields against the rest.
     fn validate_stop_head(&self) -> TrainResult<()> {
-        let w = self.stop_head_positive_weight;
+        let s = &self.stop_head;
+        let w = s.positive_weight;
         let message = if !(w.is_finite() && w > 0.0) {
-            format!("stop_head_positive_weight is {w}, expected a weight > 0")
-        } else if self.stop_head_env_steps == 0 {
+            format!("stop_head.positive_weight is {w}, expected a weight > 0")
+        } else if s.env_steps == 0 {
             return Ok(());
         } else if self.net.stop_head == 0 {
-            "stop_head_env_steps > 0 needs a STOP head: net.stop_head > 0".into()
+            "stop_head.env_steps > 0 needs a STOP head: net.stop_head > 0".into()
         } else if self.init_weights.is_empty() {
-            "stop_head_env_steps > 0 trains a head on a trained policy: set init_weights".into()
-        } else if self.bc_env_steps > 0 {
-            "stop_head_env_steps > 0 with bc_env_steps > 0: train the head after cloning, in a \
-             run of its own (bc_env_steps = 0)"
+            "stop_head.env_steps > 0 trains a head on a trained policy: set init_weights".into()
+        } else if self.imitation.env_steps > 0 {
+            "stop_head.env_steps > 0 with imitation.env_steps > 0: train the head after cloning, \
+             in a run of its own (imitation.env_steps = 0)"
                 .into()
         } else {
             return Ok(());
         };
         Err(TrainError::Config {
-            field: "stop_head_env_steps".into(),
+            field: "stop_head.env_steps".into(),
             message,
         })
     }

@@ -7,7 +7,8 @@ use crate::error::{TrainError, TrainResult, io_error};
 use crate::learning_curve::write_learning_curves;
 use crate::train_checkpoint::{load_train_checkpoint, save_train_checkpoint};
 use crate::train_config::TrainConfig;
-use crate::trainer::{Trainer, UpdateMetrics};
+use crate::trainer::Trainer;
+use crate::update_metrics::UpdateMetrics;
 use crate::vec_env::VecEnv;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
@@ -48,10 +49,7 @@ pub fn run_training<E: VecEnv>(
                 .into(),
         });
     }
-    let text = toml::to_string(&config).map_err(|e| TrainError::Config {
-        field: "config".into(),
-        message: e.to_string(),
-    })?;
+    let text = config.to_toml()?;
     let config_path = out.join("config.toml");
     std::fs::write(&config_path, text).map_err(io_error(&config_path))?;
     write_metrics(&metrics_path, &history)?;

@@ -1,6 +1,7 @@
 //! N environments stepped together, with auto-reset: the trainer's view of any task.
 
 use crate::error::TrainResult;
+use crate::label_source::LabelSource;
 use aprr_policy::{NetConfig, ObsBatch};
 use aprr_types::Action;
 
@@ -35,8 +36,9 @@ pub struct EnvTimings {
     pub perception_s: f64,
 }
 
-/// N environments.
-pub trait VecEnv {
+/// N environments; their training labels (expert actions, STOP successes) come from
+/// [`LabelSource`].
+pub trait VecEnv: LabelSource {
     /// Number of environments.
     fn num_envs(&self) -> usize;
 
@@ -54,22 +56,4 @@ pub trait VecEnv {
 
     /// Time spent so far.
     fn timings(&self) -> EnvTimings;
-
-    /// The expert's action for every environment's current observation (behaviour cloning),
-    /// or `false` when the task has no expert.
-    fn expert_actions(&self, out: &mut [Action]) -> bool {
-        let _ = out;
-        false
-    }
-
-    /// Per environment, whether a STOP at its current observation would succeed (the
-    /// simulator's privileged check; training labels only), or `false` when the task cannot
-    /// tell.
-    fn stop_successes(&self, out: &mut [bool]) -> bool {
-        let _ = out;
-        false
-    }
-
-    /// Stops running the expert (behaviour cloning is over; it only costs time from here on).
-    fn release_expert(&mut self) {}
 }

@@ -4,7 +4,8 @@
 
 use aprr_policy::NetConfig;
 use aprr_train::{
-    CorridorEnvs, TrainConfig, Trainer, UpdateMetrics, load_train_checkpoint, save_train_checkpoint,
+    CorridorEnvs, ImitationConfig, OptimizerConfig, PpoConfig, TrainConfig, Trainer, UpdateMetrics,
+    load_train_checkpoint, save_train_checkpoint,
 };
 
 /// The tests of this file run one at a time: burn's CPU kernels share rayon's pool, and a
@@ -22,11 +23,17 @@ fn config() -> TrainConfig {
         num_envs: 8,
         rollout_steps: 32,
         total_env_steps: 8 * 32 * 150,
-        lr: 2e-3,
-        epochs: 4,
-        minibatches: 2,
-        entropy_coef: 0.01,
-        max_grad_norm: 0.5,
+        optimizer: OptimizerConfig {
+            lr: 2e-3,
+            epochs: 4,
+            minibatches: 2,
+            max_grad_norm: 0.5,
+            ..OptimizerConfig::default()
+        },
+        ppo: PpoConfig {
+            entropy_coef: 0.01,
+            ..PpoConfig::default()
+        },
         net: NetConfig {
             image_height: 17,
             image_width: 17,
@@ -114,10 +121,8 @@ fn resume_rejects_another_config_and_missing_checkpoints() {
     let mut t = Trainer::new(config(), envs()).unwrap();
     t.update().unwrap();
     save_train_checkpoint(&t, &dir).unwrap();
-    let other = TrainConfig {
-        lr: 5e-4,
-        ..config()
-    };
+    let mut other = config();
+    other.optimizer.lr = 5e-4;
     let mut u = Trainer::new(other, envs()).unwrap();
     let e = load_train_checkpoint(&mut u, &dir).unwrap_err().to_string();
     assert!(e.contains("another config"), "{e}");
@@ -131,7 +136,10 @@ fn resume_rejects_another_config_and_missing_checkpoints() {
 fn behaviour_cloning_learns_the_expert_then_hands_over_to_ppo() {
     let _serial = serial();
     let config = TrainConfig {
-        bc_env_steps: 8 * 32 * 40,
+        imitation: ImitationConfig {
+            env_steps: 8 * 32 * 40,
+            ..ImitationConfig::default()
+        },
         total_env_steps: 8 * 32 * 41,
         ..config()
     };
@@ -151,8 +159,11 @@ fn behaviour_cloning_learns_the_expert_then_hands_over_to_ppo() {
 fn dagger_learns_on_the_policys_own_states_then_hands_over_to_ppo() {
     let _serial = serial();
     let config = TrainConfig {
-        bc_env_steps: 8 * 32 * 40,
-        bc_expert_share_end: 0.0,
+        imitation: ImitationConfig {
+            env_steps: 8 * 32 * 40,
+            expert_share_end: 0.0,
+            ..ImitationConfig::default()
+        },
         total_env_steps: 8 * 32 * 41,
         ..config()
     };
@@ -204,9 +215,12 @@ fn init_weights_start_a_run_from_saved_weights_and_a_missing_file_is_named() {
 fn cloning_with_the_critic_on_trains_the_critic_without_hurting_the_imitation() {
     let _serial = serial();
     let config = TrainConfig {
-        bc_env_steps: 8 * 32 * 40,
+        imitation: ImitationConfig {
+            env_steps: 8 * 32 * 40,
+            value_coef: 0.5,
+            ..ImitationConfig::default()
+        },
         total_env_steps: 8 * 32 * 40,
-        bc_value_coef: 0.5,
         ..config()
     };
     let mut t = Trainer::new(config, envs()).unwrap();

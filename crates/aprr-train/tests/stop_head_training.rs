@@ -5,7 +5,7 @@ use aprr_policy::{
     ActorCritic, CheckpointMeta, NetConfig, ObsBatch, Policy, burn::prelude::Device,
     load_checkpoint, save_checkpoint,
 };
-use aprr_train::{ObjectNavEnvs, TrainConfig, Trainer};
+use aprr_train::{ObjectNavEnvs, OptimizerConfig, StopHeadTrainingConfig, TrainConfig, Trainer};
 
 fn net() -> NetConfig {
     NetConfig {
@@ -51,11 +51,17 @@ fn stop_head_training_changes_the_head_alone() {
     };
     let config = TrainConfig {
         num_envs: 2,
-        minibatches: 1,
         rollout_steps: 16,
         total_env_steps: 64,
-        stop_head_env_steps: 64,
-        lr: 1e-2,
+        optimizer: OptimizerConfig {
+            minibatches: 1,
+            lr: 1e-2,
+            ..OptimizerConfig::default()
+        },
+        stop_head: StopHeadTrainingConfig {
+            env_steps: 64,
+            ..StopHeadTrainingConfig::default()
+        },
         init_weights: trained.display().to_string(),
         net: with_head.clone(),
         ..TrainConfig::default()

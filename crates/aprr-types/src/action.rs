@@ -1,4 +1,4 @@
-//! The discrete action space of OVMM ObjectNav (SPEC section 1).
+//! The discrete action space of OVMM ObjectNav (TASK.md section 1).
 
 use std::fmt;
 use std::str::FromStr;

@@ -1,4 +1,4 @@
-//! The OVMM category vocabulary (`shared/reference/ovmm-categories.json`, HomeRobot's example_cat_map.json).
+//! The OVMM category vocabulary (HomeRobot's example_cat_map.json).
 //!
 //! Categories are typed indices into these fixed lists, so they are cheap to copy and compare and
 //! always have a name.

@@ -3,7 +3,7 @@
 
 use crate::{DepthImage, Goal, RgbImage};
 
-/// One egocentric observation (SPEC section 1).
+/// One egocentric observation (TASK.md section 1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Observation {
     /// Head camera colour image, `[H, W, 3]` u8.

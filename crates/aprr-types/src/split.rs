@@ -3,7 +3,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-/// A benchmark split (SPEC section 3): `train` has 38 homes and samples episodes on demand;
+/// A benchmark split (TASK.md section 3): `train` has 38 homes and samples episodes on demand;
 /// `val` has 12 unseen homes and a fixed set of 400 episodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Split {

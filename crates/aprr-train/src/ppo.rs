@@ -1,0 +1,116 @@
+//! The PPO update, in CleanRL's order (`ppo_atari_lstm.py`): the rollout and its GAE advantages
+//! come from the trainer; here, `epochs` passes over minibatches of whole environment sequences
+//! (the LSTM re-run from the rollout's initial state, zeroed at episode starts), each with
+//! advantages normalised per minibatch, the clipped surrogate + value + entropy loss, global-norm
+//! clipping and an Adam step.
+
+use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss};
+use crate::rollout::gather;
+use crate::trainer::Trainer;
+use crate::training_phase::TrainingPhase;
+use crate::update_metrics::UpdateMetrics;
+use crate::vec_env::VecEnv;
+
+/// PPO on the task's reward.
+pub(crate) struct Ppo;
+
+/// The means over an update's minibatches.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PpoStats {
+    /// Clipped surrogate loss.
+    pub policy_loss: f32,
+    /// Value loss.
+    pub value_loss: f32,
+    /// Policy entropy (nats).
+    pub entropy: f32,
+    /// Approximate KL between the rollout's policy and the updated one.
+    pub approx_kl: f32,
+    /// Fraction of clipped ratios.
+    pub clipfrac: f32,
+    /// Global gradient norm before clipping.
+    pub grad_norm: f32,
+}
+
+impl PpoStats {
+    fn from_means(m: [f32; 6]) -> Self {
+        let [
+            policy_loss,
+            value_loss,
+            entropy,
+            approx_kl,
+            clipfrac,
+            grad_norm,
+        ] = m;
+        Self {
+            policy_loss,
+            value_loss,
+            entropy,
+            approx_kl,
+            clipfrac,
+            grad_norm,
+        }
+    }
+
+    fn write_into(self, m: &mut UpdateMetrics) {
+        m.policy_loss = self.policy_loss;
+        m.value_loss = self.value_loss;
+        m.entropy = self.entropy;
+        m.approx_kl = self.approx_kl;
+        m.clipfrac = self.clipfrac;
+        m.grad_norm = self.grad_norm;
+    }
+}
+
+impl<E: VecEnv> TrainingPhase<E> for Ppo {
+    fn name(&self) -> &'static str {
+        "ppo"
+    }
+
+    fn learn(
+        &self,
+        t: &mut Trainer<E>,
+        advantages: &[f32],
+        returns: &[f32],
+        m: &mut UpdateMetrics,
+    ) {
+        let (p, normalize) = (&t.config.ppo, t.config.ppo.normalize_advantages);
+        let coefficients = LossCoefficients {
+            clip: p.clip,
+            value: p.value_coef,
+            entropy: p.entropy_coef,
+            clip_value: p.clip_value_loss,
+        };
+        let means = t.epochs(|t, envs| {
+            // Forward: the minibatch's sequences from the rollout's initial LSTM state.
+            let (out, index) = t.forward_sequences(envs);
+            // Advantages, normalised per minibatch.
+            let mut adv = gather(advantages, &index);
+            if normalize {
+                normalize_advantages(&mut adv);
+            }
+            // Losses: clipped surrogate, (clipped) value, entropy bonus.
+            let r = &t.rollout;
+            let (actions, old_logp) = (gather(&r.actions, &index), gather(&r.logp, &index));
+            let (old_values, returns) = (gather(&r.values, &index), gather(returns, &index));
+            let targets = LossTargets {
+                actions: &actions,
+                old_logp: &old_logp,
+                old_values: &old_values,
+                advantages: &adv,
+                returns: &returns,
+            };
+            let loss = ppo_loss(out.logits, out.values, &targets, &coefficients);
+            // Backward, global-norm clip, Adam step.
+            let norm = t.gradient_step(loss.total.clone());
+            [
+                loss.policy,
+                loss.value,
+                loss.entropy,
+                loss.approx_kl,
+                loss.clipfrac,
+                norm,
+            ]
+        });
+        PpoStats::from_means(means).write_into(m);
+    }
+}

@@ -1,0 +1,100 @@
+//! One line of a run's `metrics.jsonl`: the diagnostics of one update. The phase that ran fills
+//! its own fields from its named statistics (`PpoStats`, `ImitationStats`, `StopHeadStats`);
+//! the others stay 0.
+
+use serde::{Deserialize, Serialize};
+
+/// Diagnostics of one update (one line of `metrics.jsonl`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UpdateMetrics {
+    /// Updates done, this one included.
+    pub update: u64,
+    /// `bc` (behaviour cloning from the expert), `stop-head` (the STOP head alone) or `ppo`.
+    pub phase: String,
+    /// Behaviour cloning: cross-entropy to the expert's actions (0 in PPO).
+    pub bc_loss: f32,
+    /// Behaviour cloning: fraction of steps where the policy's most probable action is the
+    /// expert's (0 in PPO).
+    pub bc_accuracy: f32,
+    /// Environment steps so far.
+    pub env_steps: u64,
+    /// Wall time of the run so far (s), across resumes.
+    pub wall_s: f64,
+    /// Environment steps per second of this update, end to end.
+    pub steps_per_s: f64,
+    /// Episodes finished so far.
+    pub episodes: u64,
+    /// Mean return of the last (up to) 100 episodes.
+    pub mean_return: f32,
+    /// Success rate of the last (up to) 100 episodes.
+    pub success_rate: f32,
+    /// Mean length of the last (up to) 100 episodes.
+    pub mean_episode_steps: f32,
+    /// Clipped surrogate loss (mean over minibatches).
+    pub policy_loss: f32,
+    /// Value loss.
+    pub value_loss: f32,
+    /// Policy entropy (nats).
+    pub entropy: f32,
+    /// Approximate KL between the rollout and the updated policy.
+    pub approx_kl: f32,
+    /// Fraction of clipped ratios.
+    pub clipfrac: f32,
+    /// Explained variance of the returns by the rollout's values (NaN, written `null`, when
+    /// the returns are constant).
+    #[serde(deserialize_with = "f32_or_nan")]
+    pub explained_variance: f32,
+    /// Global gradient norm before clipping (mean over minibatches).
+    pub grad_norm: f32,
+    /// This update's seconds in simulation (CPU seconds summed over environments).
+    pub sim_s: f64,
+    /// This update's seconds in perception, mapping and encoding (CPU seconds summed).
+    pub perception_s: f64,
+    /// This update's wall seconds stepping the environments (sim + perception, in parallel).
+    pub env_wall_s: f64,
+    /// This update's wall seconds of policy inference during the rollout.
+    pub inference_s: f64,
+    /// This update's wall seconds of learning (GAE + PPO epochs).
+    pub learning_s: f64,
+    /// STOP-head training: the weighted binary cross-entropy (0 in the other phases).
+    #[serde(default)]
+    pub stop_loss: f32,
+    /// STOP-head training: share of the rollout's steps where a STOP would succeed.
+    #[serde(default)]
+    pub stop_positives: f32,
+    /// STOP-head training: of the rollout's steps where the head (before this update, so on
+    /// steps it has not learnt from) gave a success probability >= 0.5, the share where a STOP
+    /// would succeed (NaN, written `null`, when none).
+    #[serde(default, deserialize_with = "f32_or_nan")]
+    pub stop_precision: f32,
+    /// STOP-head training: of the steps where a STOP would succeed, the share where the head
+    /// gave >= 0.5 (NaN, written `null`, when none).
+    #[serde(default, deserialize_with = "f32_or_nan")]
+    pub stop_recall: f32,
+}
+
+/// A float of `metrics.jsonl`, where serde_json writes NaN as `null`.
+fn f32_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
+    Ok(Option::<f32>::deserialize(d)?.unwrap_or(f32::NAN))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metrics_with_missing_scores_read_back() {
+        let m = UpdateMetrics {
+            update: 3,
+            explained_variance: f32::NAN,
+            stop_precision: f32::NAN,
+            stop_recall: 0.5,
+            ..UpdateMetrics::default()
+        };
+        let line = serde_json::to_string(&m).unwrap();
+        assert!(line.contains("\"stop_precision\":null"), "{line}");
+        let back: UpdateMetrics = serde_json::from_str(&line).unwrap();
+        assert!(back.explained_variance.is_nan() && back.stop_precision.is_nan());
+        assert_eq!((back.update, back.stop_recall), (3, 0.5));
+    }
+}

@@ -1,0 +1,145 @@
+//! Every config under `configs/` parses and validates (train configs through their `base`
+//! chains); `configs/rl_star.toml` states the defaults (TASK.md section 7); the configs of the
+//! shipped model resolve to the configs its committed runs were trained with; bad configs are
+//! clear errors naming the file and the field.
+
+use aprr_agent::RuleConfig;
+use aprr_map::MapFile;
+use aprr_sim::SimConfig;
+use aprr_sim_perception::SimDetectorConfig;
+use aprr_train::TrainConfig;
+use std::path::{Path, PathBuf};
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(path)
+}
+
+fn train_config(path: &str) -> TrainConfig {
+    let p = repo(path);
+    TrainConfig::from_toml_file(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Checks one config file with the loader its name calls for.
+fn check(path: &Path) -> Result<(), String> {
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    let result = match name.as_str() {
+        "sim.toml" => SimConfig::from_toml_file(path)
+            .map(drop)
+            .map_err(|e| e.to_string()),
+        "map.toml" => MapFile::from_toml_file(path)
+            .map(drop)
+            .map_err(|e| e.to_string()),
+        "rule.toml" => RuleConfig::from_toml_file(path)
+            .map(drop)
+            .map_err(|e| e.to_string()),
+        "sim_detector.toml" => SimDetectorConfig::from_toml_file(path)
+            .map(drop)
+            .map_err(|e| e.to_string()),
+        _ => TrainConfig::from_toml_file(path)
+            .map(drop)
+            .map_err(|e| e.to_string()),
+    };
+    result.map_err(|e| format!("{}: {e}", path.display()))
+}
+
+#[test]
+fn every_shipped_config_parses_and_validates() {
+    let mut checked = 0;
+    for dir in ["configs", "configs/experiments"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(repo(dir))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        files.sort();
+        for f in &files {
+            check(f).unwrap();
+            checked += 1;
+        }
+    }
+    // sim, map, rule, detector, three train configs and nine experiments.
+    assert_eq!(checked, 16);
+}
+
+#[test]
+fn the_rl_star_config_equals_the_defaults() {
+    assert_eq!(train_config("configs/rl_star.toml"), TrainConfig::default());
+}
+
+#[test]
+fn the_shipped_model_configs_resolve_to_what_its_runs_were_trained_with() {
+    for (config, run) in [
+        (
+            "configs/rl_star_fields.toml",
+            "models/runs/rl_star_fields/config.toml",
+        ),
+        (
+            "configs/rl_star_fields_stophead.toml",
+            "models/runs/rl_star_fields_stophead/config.toml",
+        ),
+    ] {
+        assert_eq!(
+            train_config(config),
+            train_config(run),
+            "{config} against {run}"
+        );
+    }
+}
+
+#[test]
+fn an_overlay_changes_only_what_it_names() {
+    let fields = train_config("configs/rl_star_fields.toml");
+    let head = train_config("configs/rl_star_fields_stophead.toml");
+    let mut expected = fields.clone();
+    expected.total_env_steps = 200_000;
+    expected.init_weights = "models/runs/rl_star_fields/model.safetensors".into();
+    expected.optimizer.lr = 0.001;
+    expected.optimizer.epochs = 4;
+    expected.imitation.env_steps = 0;
+    expected.stop_head.env_steps = 200_000;
+    expected.net.stop_head = 64;
+    assert_eq!(head, expected);
+}
+
+#[test]
+fn bad_configs_name_the_file_and_the_field() {
+    let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("base.toml"), "seed = 3\n").unwrap();
+    let cases = [
+        ("[optimizer]\nminibatches = 3\n", "minibatches"),
+        ("[net]\nhidden = 0\n", "net.hidden"),
+        ("[task]\nperception = \"magic\"\n", "task.perception"),
+        ("learning_rate = 1.0\n", "unknown field"),
+        ("[ppo]\ngamma = 1.5\n", "gamma"),
+        (
+            "[imitation]\nexpert_share_end = 2.0\n",
+            "imitation.expert_share_end",
+        ),
+        (
+            "[imitation]\nvisible_weight = 0.0\n",
+            "imitation.visible_weight",
+        ),
+        ("[imitation]\nvalue_coef = -1.0\n", "imitation.value_coef"),
+        ("[stop_head]\nenv_steps = 10\n", "net.stop_head > 0"),
+        (
+            "[stop_head]\nenv_steps = 10\n[net]\nstop_head = 8\n",
+            "set init_weights",
+        ),
+        (
+            "[stop_head]\npositive_weight = 0.0\n",
+            "stop_head.positive_weight",
+        ),
+        ("base = \"base.toml\"\nbc_env_steps = 5\n", "unknown field"),
+        ("base = \"missing.toml\"\n", "missing.toml"),
+    ];
+    for (i, (text, expected)) in cases.iter().enumerate() {
+        let p = dir.join(format!("c{i}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let e = TrainConfig::from_toml_file(&p).unwrap_err().to_string();
+        assert!(e.contains(expected), "{text}: {e}");
+        assert!(e.contains(&dir.display().to_string()), "{e}");
+    }
+}

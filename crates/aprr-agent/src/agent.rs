@@ -48,6 +48,7 @@ pub trait Agent: Send {
 
 /// The non-learned agents by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum AgentKind {
     /// Frontier-based exploration.
     Fbe,

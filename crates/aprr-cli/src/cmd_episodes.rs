@@ -16,9 +16,9 @@ use std::sync::Arc;
 /// Arguments of `aprr episodes`.
 #[derive(Parser)]
 pub struct Args {
-    /// Split: `train` or `val`.
-    #[arg(long, default_value = "val")]
-    split: String,
+    /// Split.
+    #[arg(long, value_enum, default_value = "val")]
+    split: Split,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -82,7 +82,7 @@ pub fn split_episodes(
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let split: Split = a.split.parse()?;
+    let split = a.split;
     let library = Arc::new(HomeLibrary::new(load_config(&a.config)?));
     let episodes = split_episodes(&library, split, a.episodes, a.seed)?;
     if let Some(path) = &a.save {

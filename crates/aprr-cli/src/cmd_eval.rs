@@ -15,9 +15,9 @@ use std::path::PathBuf;
 /// Arguments of `aprr eval`.
 #[derive(Parser)]
 pub struct Args {
-    /// Agent: `fbe`, `rule` or `rl`.
-    #[arg(long)]
-    agent: String,
+    /// Agent.
+    #[arg(long, value_enum)]
+    agent: AgentKind,
     /// The RL agent's checkpoint (safetensors), for `--agent rl`.
     #[arg(long, default_value = "models/rl_star.safetensors")]
     checkpoint: PathBuf,
@@ -29,12 +29,12 @@ pub struct Args {
     /// least P, moves sampled) or `never-stop` (moves only).
     #[arg(long, default_value = "auto")]
     rl_actions: String,
-    /// Perception: `gt`, `sim-detector` or `onnx`.
-    #[arg(long, default_value = "gt")]
-    perception: String,
+    /// Perception.
+    #[arg(long, value_enum, default_value = "gt")]
+    perception: PerceptionMode,
     /// Split: `val` (the fixed 400 episodes) or `train` (sampled from seed 0).
-    #[arg(long, default_value = "val")]
-    split: String,
+    #[arg(long, value_enum, default_value = "val")]
+    split: Split,
     /// Evaluate the first N episodes only.
     #[arg(long)]
     episodes: Option<usize>,
@@ -75,9 +75,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let agent: AgentKind = a.agent.parse().map_err(anyhow::Error::msg)?;
-    let mode: PerceptionMode = a.perception.parse()?;
-    let split: Split = a.split.parse()?;
+    let (agent, mode, split) = (a.agent, a.perception, a.split);
     anyhow::ensure!(a.episodes != Some(0), "--episodes must be at least 1");
     anyhow::ensure!(a.max_steps >= 1, "--max-steps must be at least 1");
     let mut sim = load_config(&a.config)?;

@@ -12,9 +12,9 @@ use std::sync::Arc;
 /// Arguments of `aprr render`.
 #[derive(Parser)]
 pub struct Args {
-    /// Split: `train` or `val`.
-    #[arg(long, default_value = "val")]
-    split: String,
+    /// Split.
+    #[arg(long, value_enum, default_value = "val")]
+    split: Split,
     /// Home index in the split.
     #[arg(long, default_value_t = 0)]
     home: u32,
@@ -30,7 +30,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let split: Split = a.split.parse()?;
+    let split = a.split;
     let (h, w) = parse_resolution(&a.resolution)?;
     let config = load_config(&a.config)?;
     let library = Arc::new(HomeLibrary::new(config.clone()));

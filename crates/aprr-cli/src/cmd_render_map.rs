@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use aprr_map::{GoalSpec, MapConfig, Overlay, Planner, PlannerConfig, SemanticMap, map_image};
 use aprr_perception::Vocabulary;
 use aprr_sim::{Env, HomeLibrary, val_episodes};
+use aprr_types::Split;
 use clap::Parser;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -15,8 +16,8 @@ use std::sync::Arc;
 #[derive(Parser)]
 pub struct Args {
     /// Split (only `val` has a fixed episode list).
-    #[arg(long, default_value = "val")]
-    split: String,
+    #[arg(long, value_enum, default_value = "val")]
+    split: Split,
     /// Episode id in the val set.
     #[arg(long, default_value_t = 0)]
     episode: u32,
@@ -33,7 +34,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     anyhow::ensure!(
-        a.split == "val",
+        a.split == Split::Val,
         "render-map walks val episodes; `--split {}` is not supported",
         a.split
     );

@@ -16,7 +16,11 @@ fn aprr(args: &[&str]) -> (bool, String) {
 #[test]
 fn unknown_split() {
     let (ok, text) = aprr(&["episodes", "--split", "validation"]);
-    assert!(!ok && text.contains("unknown split `validation`"), "{text}");
+    assert!(
+        !ok && text.contains("invalid value 'validation' for '--split")
+            && text.contains("[possible values: train, val]"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -88,7 +92,11 @@ fn eval_rejects_unknown_agents_perceptions_zero_episodes_and_unwritable_outputs(
     let out = std::env::temp_dir().join(format!("aprr-cli-eval-{}", std::process::id()));
     let o = out.to_str().unwrap();
     let (ok, text) = aprr(&["eval", "--agent", "magic", "--out", o]);
-    assert!(!ok && text.contains("unknown agent `magic`"), "{text}");
+    assert!(
+        !ok && text.contains("invalid value 'magic' for '--agent")
+            && text.contains("[possible values: fbe, rule, rl]"),
+        "{text}"
+    );
     let (ok, text) = aprr(&[
         "eval",
         "--agent",
@@ -98,7 +106,11 @@ fn eval_rejects_unknown_agents_perceptions_zero_episodes_and_unwritable_outputs(
         "--out",
         o,
     ]);
-    assert!(!ok && text.contains("unknown perception `x-ray`"), "{text}");
+    assert!(
+        !ok && text.contains("invalid value 'x-ray' for '--perception")
+            && text.contains("[possible values: gt, sim-detector, onnx]"),
+        "{text}"
+    );
     let (ok, text) = aprr(&["eval", "--agent", "rule", "--episodes", "0", "--out", o]);
     assert!(
         !ok && text.contains("--episodes must be at least 1"),

@@ -62,8 +62,9 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
         AgentKind::Rl => {
             if !config.checkpoint.exists() {
                 return Err(EvalError::Invalid(format!(
-                    "{}: no such RL checkpoint (no trained RL* is shipped yet: pass --checkpoint \
-                     PATH, e.g. the model.safetensors that `aprr train` writes)",
+                    "{}: no such RL checkpoint (the shipped RL* is models/rl_star.safetensors, \
+                     relative to the repository root; or pass --checkpoint PATH, e.g. the \
+                     model.safetensors that `aprr train` writes)",
                     config.checkpoint.display()
                 )));
             }

@@ -32,7 +32,9 @@ pub trait Detector: Send {
 }
 
 /// The perception modes of the paper's tables.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PerceptionMode {
     /// Ground-truth masks (the paper's GT rows).
     Gt,

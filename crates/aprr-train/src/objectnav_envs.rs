@@ -11,7 +11,7 @@ use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::MapFile;
 use aprr_map::{MapConfig, SemanticMap};
-use aprr_perception::{Detections, PerceptionMode, Vocabulary};
+use aprr_perception::{Detections, Vocabulary};
 use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
 use aprr_sim::{
     EndReason, Env, Episode, HomeLibrary, SimConfig, train_episode, train_episode_prepared,
@@ -74,14 +74,7 @@ impl Components {
             Some(p) => RuleConfig::from_toml_file(&p)?,
             None => RuleConfig::default(),
         };
-        let mode: PerceptionMode = task.perception.parse()?;
-        if mode == PerceptionMode::Onnx {
-            return Err(TrainError::Config {
-                field: "task.perception".into(),
-                message: "training with the onnx detector is not supported: use gt or sim-detector"
-                    .into(),
-            });
-        }
+        let mode = task.perception;
         let sim_detector = match path(&task.detector_config) {
             Some(p) => SimDetectorConfig::from_toml_file(&p)?,
             None => SimDetectorConfig::default(),

@@ -44,7 +44,7 @@ pub fn save_train_checkpoint<E: VecEnv>(trainer: &Trainer<E>, dir: &Path) -> Tra
         net: config.net.clone(),
         env_steps: state.env_steps,
         updates: state.updates,
-        note: format!("PPO, task perception {}", config.task.perception),
+        note: format!("PPO, task perception {}", config.task.perception.name()),
     };
     save_checkpoint(&tmp.join("model.safetensors"), model, &meta)?;
     let file = TrainerFile {

@@ -4,6 +4,7 @@
 //! A file may name a `base` config and hold only what it changes (`aprr-config`).
 
 use crate::error::{TrainError, TrainResult};
+use aprr_perception::PerceptionMode;
 use aprr_policy::NetConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -123,8 +124,8 @@ pub struct StopHeadTrainingConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TaskConfig {
-    /// Perception during training: `gt` or `sim-detector`.
-    pub perception: String,
+    /// Perception during training: `gt` or `sim-detector` (`gt`).
+    pub perception: PerceptionMode,
     /// Step limit of a training episode (800, as evaluation).
     pub max_steps: u32,
     /// Reward per step (-0.005).
@@ -197,7 +198,7 @@ impl Default for StopHeadTrainingConfig {
 impl Default for TaskConfig {
     fn default() -> Self {
         Self {
-            perception: "gt".into(),
+            perception: PerceptionMode::Gt,
             max_steps: 800,
             slack_reward: -0.005,
             success_reward: 10.0,
@@ -296,13 +297,12 @@ impl TrainConfig {
         if self.checkpoint_every == 0 {
             return bad("checkpoint_every", "expected at least 1".into());
         }
-        if !["gt", "sim-detector"].contains(&self.task.perception.as_str()) {
+        if self.task.perception == PerceptionMode::Onnx {
             return bad(
                 "task.perception",
-                format!(
-                    "`{}`, expected `gt` or `sim-detector`",
-                    self.task.perception
-                ),
+                "`onnx`: training with the onnx detector is not supported, expected `gt` or \
+                 `sim-detector`"
+                    .into(),
             );
         }
         self.net.validate().map_err(|m| TrainError::Config {

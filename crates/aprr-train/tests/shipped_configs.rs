@@ -111,7 +111,11 @@ fn bad_configs_name_the_file_and_the_field() {
     let cases = [
         ("[optimizer]\nminibatches = 3\n", "minibatches"),
         ("[net]\nhidden = 0\n", "net.hidden"),
-        ("[task]\nperception = \"magic\"\n", "task.perception"),
+        (
+            "[task]\nperception = \"magic\"\n",
+            "unknown variant `magic`",
+        ),
+        ("[task]\nperception = \"onnx\"\n", "task.perception"),
         ("learning_rate = 1.0\n", "unknown field"),
         ("[ppo]\ngamma = 1.5\n", "gamma"),
         (

@@ -6,6 +6,7 @@ use std::str::FromStr;
 /// A benchmark split (TASK.md section 3): `train` has 38 homes and samples episodes on demand;
 /// `val` has 12 unseen homes and a fixed set of 400 episodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Split {
     /// 38 training homes.
     Train,

@@ -102,8 +102,42 @@ impl RuleConfig {
             field: e.path().to_string(),
             message: e.message().to_string(),
         })?;
-        c.map.validate()?;
+        c.validate().map_err(|e| e.in_file(path))?;
         Ok(c)
+    }
+
+    /// Checks every field, the map's and the planner's included.
+    pub fn validate(&self) -> Result<(), aprr_map::MapError> {
+        use aprr_config::{check_count, check_f32};
+        let range = |e: aprr_config::RangeError| aprr_map::MapError::Config {
+            field: e.field,
+            message: format!("is {}, expected {}", e.value, e.expected),
+        };
+        check_count("panorama_turns", self.panorama_turns, 0, 1000).map_err(range)?;
+        check_count("min_object_frames", self.min_object_frames, 1, 255).map_err(range)?;
+        for (field, v) in [
+            ("on_receptacle_m", self.on_receptacle_m),
+            ("object_radius_m", self.object_radius_m),
+            ("receptacle_radius_m", self.receptacle_radius_m),
+            ("reach_tolerance_m", self.reach_tolerance_m),
+            ("blocked_near_object_m", self.blocked_near_object_m),
+            ("stuck_distance_m", self.stuck_distance_m),
+            ("blacklist_radius_m", self.blacklist_radius_m),
+        ] {
+            check_f32(field, v, 0.0, 10.0).map_err(range)?;
+        }
+        check_f32(
+            "object_far_radius_m",
+            self.object_far_radius_m,
+            self.object_radius_m,
+            10.0,
+        )
+        .map_err(range)?;
+        check_f32("stop_facing_deg", self.stop_facing_deg, 0.5, 180.0).map_err(range)?;
+        check_count("stuck_window", self.stuck_window, 1, 100_000).map_err(range)?;
+        check_count("loop_visits", self.loop_visits, 1, u16::MAX).map_err(range)?;
+        self.map.validate()?;
+        self.planner.validate()
     }
 
     /// The FBE baseline: nearest frontier until the target is seen on a start receptacle, then
@@ -158,6 +192,7 @@ pub struct RuleAgent {
 impl RuleAgent {
     /// An agent with `config` (its map configuration validated).
     pub fn new(config: RuleConfig) -> Result<Self, aprr_map::MapError> {
+        config.validate()?;
         let map = SemanticMap::new(config.map.clone())?;
         let n = map.layer(aprr_map::Channel::Obstacle).len();
         Ok(Self {

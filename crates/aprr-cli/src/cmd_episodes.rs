@@ -31,6 +31,9 @@ pub struct Args {
     /// Save the episodes to this file (JSON lines, see `aprr_sim::episode_file`).
     #[arg(long)]
     save: Option<PathBuf>,
+    /// Statistics of the episodes of this file (checked against the homes) instead of --split.
+    #[arg(long)]
+    file: Option<PathBuf>,
     /// Simulator config (TOML); defaults are docs/TASK.md's.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -82,9 +85,26 @@ pub fn split_episodes(
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let split = a.split;
     let library = Arc::new(HomeLibrary::new(load_config(&a.config)?));
-    let episodes = split_episodes(&library, split, a.episodes, a.seed)?;
+    let (split, episodes) = match &a.file {
+        Some(path) => {
+            let episodes = aprr_sim::load_episodes_checked(path, &library)?;
+            let split = episodes
+                .first()
+                .with_context(|| format!("{}: holds no episodes", path.display()))?
+                .split;
+            anyhow::ensure!(
+                episodes.iter().all(|e| e.split == split),
+                "{}: mixes splits",
+                path.display()
+            );
+            (split, episodes)
+        }
+        None => (
+            a.split,
+            split_episodes(&library, a.split, a.episodes, a.seed)?,
+        ),
+    };
     if let Some(path) = &a.save {
         save_episodes(path, &episodes).with_context(|| format!("saving {}", path.display()))?;
     }

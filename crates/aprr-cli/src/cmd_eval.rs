@@ -18,9 +18,10 @@ pub struct Args {
     /// Agent.
     #[arg(long, value_enum)]
     agent: AgentKind,
-    /// The RL agent's checkpoint (safetensors), for `--agent rl`.
-    #[arg(long, default_value = "models/rl_star.safetensors")]
-    checkpoint: PathBuf,
+    /// The RL agent's checkpoint (safetensors), for `--agent rl` (default: the shipped
+    /// models/rl_star.safetensors, looked up from here, beside the binary and in its repository).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
     /// How RL* picks actions: `auto` (`stop-head:0.5` for a network with a STOP head, else
     /// `sample`), `sample` (habitat-baselines), `greedy`, `stop-when-likely` (STOP
     /// only when most probable, moves sampled), `stop-above:P` (STOP when its probability is
@@ -38,12 +39,19 @@ pub struct Args {
     /// Evaluate the first N episodes only.
     #[arg(long)]
     episodes: Option<usize>,
-    /// Step limit per episode (800, paper).
-    #[arg(long, default_value_t = 800)]
-    max_steps: u32,
-    /// Worker threads.
+    /// Episodes from an episode file (`aprr episodes --save` format) instead of --split.
+    #[arg(long)]
+    episodes_file: Option<PathBuf>,
+    /// Step limit per episode (default: the sim config's `episode.max_steps`, 800).
+    #[arg(long)]
+    max_steps: Option<u32>,
+    /// Worker threads (at most the machine's cores).
     #[arg(long, default_value_t = 2)]
     threads: usize,
+    /// Start over in --out: move the files of the run there into `previous-N/` (nothing is
+    /// deleted) instead of resuming it.
+    #[arg(long)]
+    force_new: bool,
     /// Output directory (episodes.jsonl, summary.json, report.md, viz/).
     #[arg(long)]
     out: PathBuf,
@@ -74,12 +82,18 @@ pub struct Args {
     onnx_size: usize,
 }
 
+/// Train episodes are sampled up front; more than this is refused rather than left to hang.
+const MAX_TRAIN_EPISODES: usize = 100_000;
+
 pub fn run(a: Args) -> Result<()> {
-    let (agent, mode, split) = (a.agent, a.perception, a.split);
+    let (agent, mode) = (a.agent, a.perception);
     anyhow::ensure!(a.episodes != Some(0), "--episodes must be at least 1");
-    anyhow::ensure!(a.max_steps >= 1, "--max-steps must be at least 1");
+    anyhow::ensure!(a.max_steps != Some(0), "--max-steps must be at least 1");
+    let threads = crate::threads::capped(a.threads)?;
     let mut sim = load_config(&a.config)?;
-    sim.episode.max_steps = a.max_steps;
+    if let Some(m) = a.max_steps {
+        sim.episode.max_steps = m;
+    }
     let mut detector = match &a.detector_config {
         Some(p) => SimDetectorConfig::from_toml_file(p)?,
         None => SimDetectorConfig::default(),
@@ -95,7 +109,26 @@ pub fn run(a: Args) -> Result<()> {
         .with_context(|| format!("the output directory {} is not writable", a.out.display()))?;
     std::fs::remove_file(&probe).ok();
     let library = HomeLibrary::new(sim.clone());
-    let mut episodes = split_episodes(&library, split, a.episodes.unwrap_or(400) as u64, 0)?;
+    let (split, mut episodes, episode_source) = match &a.episodes_file {
+        Some(path) => episodes_from_file(path, &library)?,
+        None => {
+            let n = a.episodes.unwrap_or(400);
+            anyhow::ensure!(
+                a.split == Split::Val || n <= MAX_TRAIN_EPISODES,
+                "--episodes {n} on the train split: at most {MAX_TRAIN_EPISODES} (train episodes \
+                 are sampled before the run starts)"
+            );
+            let source = match a.split {
+                Split::Val => "the val split".to_string(),
+                Split::Train => "the train split, seed 0".to_string(),
+            };
+            (
+                a.split,
+                split_episodes(&library, a.split, n as u64, 0)?,
+                source,
+            )
+        }
+    };
     if let Some(n) = a.episodes {
         episodes.truncate(n);
     }
@@ -109,7 +142,11 @@ pub fn run(a: Args) -> Result<()> {
             Some(p) => RuleConfig::from_toml_file(p)?,
             None => RuleConfig::default(),
         },
-        checkpoint: a.checkpoint.clone(),
+        checkpoint: match (&a.checkpoint, agent) {
+            (Some(p), _) => p.clone(),
+            (None, AgentKind::Rl) => crate::shipped::shipped_file("models/rl_star.safetensors")?,
+            (None, _) => PathBuf::from("models/rl_star.safetensors"),
+        },
         rl_actions: a.rl_actions.parse().map_err(anyhow::Error::msg)?,
         perception: PerceptionConfig {
             mode,
@@ -117,10 +154,13 @@ pub fn run(a: Args) -> Result<()> {
             onnx_model,
         },
         sim,
-        threads: a.threads,
+        threads,
         out: a.out.clone(),
         viz: a.viz,
         progress: std::io::stderr().is_terminal(),
+        episode_source,
+        binary: crate::binary_id(),
+        force_new: a.force_new,
     };
     let summary = evaluate(&config, split.name(), &episodes)?;
     print!("{}", markdown_table(std::slice::from_ref(&summary)));
@@ -130,4 +170,28 @@ pub fn run(a: Args) -> Result<()> {
         summary.wall_s
     );
     Ok(())
+}
+
+/// The episodes of an episode file (checked against the homes), their split and a description
+/// with the file's hash.
+fn episodes_from_file(
+    path: &std::path::Path,
+    library: &HomeLibrary,
+) -> Result<(Split, Vec<aprr_sim::Episode>, String)> {
+    let episodes = aprr_sim::load_episodes_checked(path, library)?;
+    let first = episodes
+        .first()
+        .with_context(|| format!("{}: holds no episodes", path.display()))?;
+    let split = first.split;
+    anyhow::ensure!(
+        episodes.iter().all(|e| e.split == split),
+        "{}: mixes splits; an evaluation runs on one split",
+        path.display()
+    );
+    let hash = aprr_run_dir::sha256_file(path)?;
+    Ok((
+        split,
+        episodes,
+        format!("{} (sha256 {hash})", path.display()),
+    ))
 }

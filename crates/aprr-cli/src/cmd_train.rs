@@ -36,7 +36,7 @@ pub fn run(a: Args) -> Result<()> {
     let path = match (&a.config, a.resume) {
         (Some(p), _) => p.clone(),
         (None, true) => a.out.join("config.toml"),
-        (None, false) => PathBuf::from("configs/rl_star.toml"),
+        (None, false) => crate::shipped::shipped_file("configs/rl_star.toml")?,
     };
     let mut config = TrainConfig::from_toml_file(&path)?;
     if let Some(n) = a.total_env_steps {
@@ -46,9 +46,9 @@ pub fn run(a: Args) -> Result<()> {
         print!("{}", config.to_toml()?);
         return Ok(());
     }
-    anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
+    let threads = crate::threads::capped(a.threads)?;
     rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads)
+        .num_threads(threads)
         .build_global()
         .context("could not start the worker threads")?;
     let envs = ObjectNavEnvs::new(&config)?;

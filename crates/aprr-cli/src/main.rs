@@ -14,6 +14,8 @@ mod cmd_table;
 mod cmd_train;
 mod png;
 mod scripted_walk;
+mod shipped;
+mod threads;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::CountingAllocator = alloc_counter::CountingAllocator;
@@ -49,6 +51,15 @@ enum Command {
     Train(cmd_train::Args),
     /// Redraw a training run's learning curves from its metrics.jsonl.
     Curve(cmd_curve::Args),
+}
+
+/// The binary's version and the git commit it was built from, for run manifests.
+pub fn binary_id() -> String {
+    format!(
+        "aprr {}, git {}",
+        env!("CARGO_PKG_VERSION"),
+        env!("APRR_GIT_COMMIT")
+    )
 }
 
 fn main() -> Result<()> {

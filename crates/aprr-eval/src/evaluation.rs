@@ -4,15 +4,22 @@
 //! whatever the thread count (a finished episode waits until those before it are written), so
 //! runs with different thread counts give identical files apart from wall times. A second call
 //! on the same directory skips the episodes already there: an interrupted evaluation loses at
-//! most the episodes in flight. `summary.json` and `report.md` are written at the end.
+//! most the episodes in flight. Before anything is written, everything is validated (agent,
+//! checkpoint, perception), the directory is locked (one process at a time) and the run's
+//! manifest (`run.json`) is checked against the one there: a different agent, split, config or
+//! checkpoint is refused, naming the fields (`force_new` moves the old files aside). Finished
+//! episodes are never deleted: a smaller request summarises its own subset. `summary.json` and
+//! `report.md` (with the manifest) are written at the end; every rewrite is atomic.
 
 use crate::episode_result::EpisodeResult;
 use crate::error::{EvalError, EvalResult, io_error};
 use crate::report::{Summary, markdown_table, summarize};
 use crate::run_episode::run_episode;
+use crate::run_manifest::RunManifest;
 use crate::viz::write_viz;
 use aprr_agent::{Agent, AgentKind, RuleAgent, RuleConfig};
 use aprr_policy::{ActionSelection, RlAgent};
+use aprr_run_dir::{RunLock, atomic_write, move_aside};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig};
 use aprr_sim_perception::{PerceptionConfig, make_perception};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,6 +29,15 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
+
+/// The files of a run directory that `force_new` moves aside.
+const RUN_FILES: [&str; 5] = [
+    "run.json",
+    "episodes.jsonl",
+    "summary.json",
+    "report.md",
+    "viz",
+];
 
 /// What to evaluate and where to write it.
 #[derive(Clone, Debug)]
@@ -46,6 +62,14 @@ pub struct EvalConfig {
     pub viz: usize,
     /// Show a progress bar (on a terminal).
     pub progress: bool,
+    /// Where the episodes come from (`val`, `train from seed 0`, an episode file and its hash),
+    /// for the manifest.
+    pub episode_source: String,
+    /// The binary's version and git commit, for the manifest.
+    pub binary: String,
+    /// Start over: move the directory's old run files aside (into `previous-N/`) instead of
+    /// resuming.
+    pub force_new: bool,
 }
 
 /// The agent's display name (as in the paper's tables).
@@ -57,44 +81,66 @@ fn agent_name(kind: AgentKind) -> &'static str {
     }
 }
 
-fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
-    let rule = match config.agent {
-        AgentKind::Rl => {
-            if !config.checkpoint.exists() {
-                return Err(EvalError::Invalid(format!(
-                    "{}: no such RL checkpoint (the shipped RL* is models/rl_star.safetensors, \
-                     relative to the repository root; or pass --checkpoint PATH, e.g. the \
-                     model.safetensors that `aprr train` writes)",
-                    config.checkpoint.display()
-                )));
-            }
-            let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
-                .map_err(|e| EvalError::Invalid(e.to_string()))?;
-            return Ok(Box::new(agent));
-        }
-        AgentKind::Rule => config.rule.clone(),
-        AgentKind::Fbe => RuleConfig {
+/// The Rule* / FBE config the agent runs with (`None` for RL*).
+fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
+    match config.agent {
+        AgentKind::Rl => None,
+        AgentKind::Rule => Some(config.rule.clone()),
+        AgentKind::Fbe => Some(RuleConfig {
             map: config.rule.map.clone(),
             planner: config.rule.planner.clone(),
             ..RuleConfig::fbe()
-        },
-    };
-    Ok(Box::new(RuleAgent::new(rule)?))
+        }),
+    }
 }
 
-/// Reads `episodes.jsonl`; a truncated last line (an interrupted write) is dropped.
+fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
+    if let Some(rule) = rule_config(config) {
+        return Ok(Box::new(RuleAgent::new(rule)?));
+    }
+    if !config.checkpoint.exists() {
+        return Err(EvalError::Invalid(format!(
+            "{}: no such RL checkpoint (the shipped RL* is models/rl_star.safetensors, relative \
+             to the repository root; or pass --checkpoint PATH, e.g. the model.safetensors that \
+             `aprr train` writes)",
+            config.checkpoint.display()
+        )));
+    }
+    let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
+        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    Ok(Box::new(agent))
+}
+
+/// Reads `episodes.jsonl`; a truncated last line (an interrupted write) is dropped, and an
+/// episode recorded twice is an error naming the line.
 pub fn read_results(path: &Path) -> EvalResult<Vec<EpisodeResult>> {
+    Ok(read_results_file(path)?.0)
+}
+
+/// The results of `path` and whether a truncated last line was dropped.
+fn read_results_file(path: &Path) -> EvalResult<(Vec<EpisodeResult>, bool)> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), false)),
         Err(e) => return Err(io_error(path)(e)),
     };
     let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
     let mut out = Vec::new();
+    let mut seen = BTreeSet::new();
+    let mut truncated = false;
     for (i, l) in lines.iter().enumerate() {
         match serde_json::from_str::<EpisodeResult>(l) {
+            Ok(r) if !seen.insert(r.episode) => {
+                return Err(EvalError::Invalid(format!(
+                    "{}:{}: episode {} is recorded twice (two evaluations wrote into one \
+                     directory?); keep one line per episode or start over with --force-new",
+                    path.display(),
+                    i + 1,
+                    r.episode
+                )));
+            }
             Ok(r) => out.push(r),
-            Err(_) if i + 1 == lines.len() => {}
+            Err(_) if i + 1 == lines.len() => truncated = true,
             Err(e) => {
                 return Err(EvalError::Invalid(format!(
                     "{}:{}: not an episode result: {e}",
@@ -104,17 +150,67 @@ pub fn read_results(path: &Path) -> EvalResult<Vec<EpisodeResult>> {
             }
         }
     }
-    Ok(out)
+    Ok((out, truncated))
 }
 
-/// Rewrites the results file with exactly `results` (drops a truncated tail).
+/// Rewrites the results file with exactly `results` (drops a truncated tail), atomically.
 fn rewrite(path: &Path, results: &[EpisodeResult]) -> EvalResult<()> {
     let mut text = String::new();
     for r in results {
         text.push_str(&serde_json::to_string(r).expect("results serialise"));
         text.push('\n');
     }
-    std::fs::write(path, text).map_err(io_error(path))
+    atomic_write(path, text.as_bytes()).map_err(run_dir_error)
+}
+
+fn run_dir_error(e: aprr_run_dir::RunDirError) -> EvalError {
+    EvalError::Invalid(e.to_string())
+}
+
+/// Locks `out`, checks (or, with `force_new`, starts) its manifest and returns the lock.
+fn open_run_dir(config: &EvalConfig, manifest: &RunManifest) -> EvalResult<RunLock> {
+    let out = &config.out;
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let lock = RunLock::acquire(out).map_err(run_dir_error)?;
+    let path = out.join("run.json");
+    if config.force_new {
+        if let Some(aside) = move_aside(out, &RUN_FILES).map_err(run_dir_error)? {
+            eprintln!(
+                "notice: moved the previous run's files to {}",
+                aside.display()
+            );
+        }
+    } else if path.exists() {
+        let text = std::fs::read_to_string(&path).map_err(io_error(&path))?;
+        let there: RunManifest = serde_json::from_str(&text).map_err(|e| {
+            EvalError::Invalid(format!("{}: not a run manifest: {e}", path.display()))
+        })?;
+        let differences = there.differences(manifest);
+        if !differences.is_empty() {
+            return Err(EvalError::Invalid(format!(
+                "{} holds another run: {} differ (there vs now); choose another --out, or pass \
+                 --force-new to move its files aside and start over",
+                out.display(),
+                differences.join(", ")
+            )));
+        }
+        if there.binary != manifest.binary {
+            eprintln!(
+                "notice: resuming a run written by {} with {}",
+                there.binary, manifest.binary
+            );
+        }
+    } else if out.join("episodes.jsonl").exists() {
+        return Err(EvalError::Invalid(format!(
+            "{} holds results without a run manifest (run.json): its agent and configs are \
+             unknown, so it is not resumed; choose another --out, or pass --force-new to move \
+             its files aside",
+            out.display()
+        )));
+    }
+    let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
+    atomic_write(&path, text.as_bytes()).map_err(run_dir_error)?;
+    Ok(lock)
 }
 
 /// Evaluates `config` on `episodes` (validated: at least one) and returns the summary.
@@ -125,12 +221,24 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
     if config.threads == 0 {
         return Err(EvalError::Invalid("threads must be at least 1".into()));
     }
-    std::fs::create_dir_all(&config.out).map_err(io_error(&config.out))?;
-    let results_path = config.out.join("episodes.jsonl");
-    let mut done = read_results(&results_path)?;
     let requested: BTreeSet<u32> = episodes.iter().map(|e| e.id.0).collect();
-    done.retain(|r| requested.contains(&r.episode));
-    rewrite(&results_path, &done)?;
+    if requested.len() != episodes.len() {
+        return Err(EvalError::Invalid(
+            "the episode list names an episode id twice".into(),
+        ));
+    }
+    // Validate everything before touching the directory: a bad agent, checkpoint or perception
+    // leaves it as it was.
+    make_agent(config)?;
+    make_perception(&config.perception)?;
+    let manifest = RunManifest::of(config, split, rule_config(config).as_ref())?;
+    let _lock = open_run_dir(config, &manifest)?;
+    let results_path = config.out.join("episodes.jsonl");
+    // Every finished episode stays in the file, requested now or not.
+    let (mut done, truncated) = read_results_file(&results_path)?;
+    if truncated {
+        rewrite(&results_path, &done)?;
+    }
     let done_ids: BTreeSet<u32> = done.iter().map(|r| r.episode).collect();
     let pending: Vec<(usize, Episode)> = episodes
         .iter()
@@ -138,13 +246,12 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
         .enumerate()
         .filter(|(_, e)| !done_ids.contains(&e.id.0))
         .collect();
-    // Fail early on a bad agent or perception, before any thread starts.
-    make_agent(config)?;
-    make_perception(&config.perception)?;
+    let already = episodes.len() - pending.len();
 
     let started = Instant::now();
     let library = Arc::new(HomeLibrary::new(config.sim.clone()));
-    let bar = progress_bar(config, episodes.len() as u64, done.len() as u64);
+    let bar = progress_bar(config, episodes.len() as u64, already as u64);
+    let line_every = (episodes.len() / 20).max(1);
     let mut file = std::fs::OpenOptions::new()
         .append(true)
         .create(true)
@@ -209,6 +316,19 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
             done.push(r);
             next += 1;
             bar.inc(1);
+            let finished = already + next;
+            if !config.progress
+                && (finished.is_multiple_of(line_every) || finished == episodes.len())
+            {
+                // No terminal (a batch job): a plain line now and then shows it is alive.
+                eprintln!(
+                    "{} + {}: {finished}/{} episodes, {:.0} s",
+                    agent_name(config.agent),
+                    config.perception.mode.name(),
+                    episodes.len(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
         }
     }
     worker
@@ -218,14 +338,17 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
     if let Some(e) = first_error {
         return Err(e);
     }
+    // The summary is of the requested episodes (others finished earlier stay in the file).
+    done.retain(|r| requested.contains(&r.episode));
     done.sort_by_key(|r| r.episode);
-    let summary = summarize(
+    let mut summary = summarize(
         agent_name(config.agent),
         config.perception.mode.name(),
         split,
         &done,
         started.elapsed().as_secs_f64(),
     );
+    summary.run = Some(manifest);
     write_summary(&config.out, &summary)?;
     Ok(summary)
 }
@@ -270,13 +393,31 @@ fn progress_bar(config: &EvalConfig, total: u64, done: u64) -> ProgressBar {
 
 fn write_summary(out: &Path, summary: &Summary) -> EvalResult<()> {
     let path = out.join("summary.json");
-    std::fs::write(
-        &path,
-        serde_json::to_string_pretty(summary).expect("summary serialises"),
-    )
-    .map_err(io_error(&path))?;
+    let text = serde_json::to_string_pretty(summary).expect("summary serialises");
+    atomic_write(&path, text.as_bytes()).map_err(run_dir_error)?;
+    let run = summary.run.as_ref().map_or(String::new(), |m| {
+        format!(
+            "\nRun: episodes from {}, max steps {}, sim config {}, agent config {}, detector \
+             config {}{}{}; {}.\n",
+            m.episode_source,
+            m.max_steps,
+            &m.sim_config_sha256[..12],
+            &m.agent_config_sha256[..12],
+            &m.detector_config_sha256[..12],
+            m.checkpoint
+                .as_ref()
+                .map_or(String::new(), |(p, h)| format!(
+                    ", checkpoint {p} ({})",
+                    &h[..12]
+                )),
+            m.rl_actions
+                .as_ref()
+                .map_or(String::new(), |a| format!(", actions {a}")),
+            m.binary
+        )
+    });
     let report = format!(
-        "# {} with {} perception on {} ({} episodes)\n\n{}\nEnd reasons: {}\n",
+        "# {} with {} perception on {} ({} episodes)\n\n{}\nEnd reasons: {}\n{run}",
         summary.agent,
         summary.perception,
         summary.split,
@@ -290,5 +431,5 @@ fn write_summary(out: &Path, summary: &Summary) -> EvalResult<()> {
             .join(", ")
     );
     let path = out.join("report.md");
-    std::fs::write(&path, report).map_err(io_error(&path))
+    atomic_write(&path, report.as_bytes()).map_err(run_dir_error)
 }

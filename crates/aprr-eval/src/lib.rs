@@ -8,6 +8,7 @@ mod evaluation;
 mod metrics;
 mod report;
 mod run_episode;
+mod run_manifest;
 mod viz;
 
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
@@ -18,4 +19,5 @@ pub use metrics::{EpisodeMetrics, spl};
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
 pub use run_episode::{Trajectory, run_episode};
+pub use run_manifest::{RUN_MANIFEST_VERSION, RunManifest};
 pub use viz::save_rgb;

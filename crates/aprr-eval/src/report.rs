@@ -41,6 +41,9 @@ pub struct Summary {
     pub reached_stoppable: f32,
     /// Episodes per end reason.
     pub end_reasons: BTreeMap<String, usize>,
+    /// The run's manifest (`run.json`; absent in summaries written before it existed).
+    #[serde(default)]
+    pub run: Option<crate::run_manifest::RunManifest>,
 }
 
 /// Averages `results` (finite DTG values only for the distance means).
@@ -78,6 +81,7 @@ pub fn summarize(
         wall_s,
         reached_stoppable: mean(&|r| f32::from(u8::from(r.first_stoppable_step.is_some()))),
         end_reasons,
+        run: None,
     }
 }
 

@@ -26,6 +26,9 @@ fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
         out,
         viz: 0,
         progress: false,
+        episode_source: "the val split".into(),
+        binary: "test".into(),
+        force_new: false,
     }
 }
 

@@ -113,68 +113,76 @@ impl Default for PlannerConfig {
     }
 }
 
-fn check(field: &str, ok: bool, v: impl std::fmt::Display, expected: &str) -> MapResult<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(MapError::Config {
-            field: field.into(),
-            message: format!("is {v}, expected {expected}"),
-        })
+fn range(e: aprr_config::RangeError) -> MapError {
+    MapError::Config {
+        field: e.field,
+        message: format!("is {}, expected {}", e.value, e.expected),
     }
 }
 
 impl MapConfig {
-    /// Checks every field.
+    /// Checks every field (fields named `map.*`).
     pub fn validate(&self) -> MapResult<()> {
-        check(
-            "cell_m",
-            self.cell_m > 0.0 && self.cell_m <= 1.0,
-            self.cell_m,
-            "0..=1 m",
-        )?;
-        check(
-            "global_cells",
-            (16..=8192).contains(&self.global_cells),
-            self.global_cells,
-            "16..=8192",
-        )?;
-        check(
-            "local_cells",
-            (16..=self.global_cells).contains(&self.local_cells),
+        use aprr_config::{check_count, check_f32};
+        check_f32("map.cell_m", self.cell_m, 0.005, 1.0).map_err(range)?;
+        check_count("map.global_cells", self.global_cells, 16, 8192).map_err(range)?;
+        check_count("map.local_cells", self.local_cells, 16, self.global_cells).map_err(range)?;
+        check_count(
+            "map.vision_range_cells",
+            self.vision_range_cells,
+            1,
             self.local_cells,
-            "16..=global_cells",
-        )?;
-        check(
-            "depth_rows",
-            (1..=4096).contains(&self.depth_rows),
-            self.depth_rows,
-            "1..=4096",
-        )?;
-        check(
-            "depth_cols",
-            (1..=4096).contains(&self.depth_cols),
-            self.depth_cols,
-            "1..=4096",
-        )?;
-        check(
-            "max_depth_m",
-            self.max_depth_m > 0.0,
-            self.max_depth_m,
-            "> 0",
-        )?;
-        check(
-            "density_tau",
-            self.density_tau <= 100,
-            self.density_tau,
-            "0..=100",
-        )?;
-        check(
-            "camera.hfov_deg",
-            self.camera.hfov_deg > 1.0 && self.camera.hfov_deg < 179.0,
-            self.camera.hfov_deg,
-            "1..179",
         )
+        .map_err(range)?;
+        check_count("map.depth_rows", self.depth_rows, 1, 4096).map_err(range)?;
+        check_count("map.depth_cols", self.depth_cols, 1, 4096).map_err(range)?;
+        check_f32("map.max_depth_m", self.max_depth_m, 0.1, 100.0).map_err(range)?;
+        check_f32("map.obstacle_min_m", self.obstacle_min_m, 0.0, 3.0).map_err(range)?;
+        check_f32(
+            "map.obstacle_above_camera_m",
+            self.obstacle_above_camera_m,
+            -3.0,
+            3.0,
+        )
+        .map_err(range)?;
+        check_f32("map.explored_radius_m", self.explored_radius_m, 0.0, 10.0).map_err(range)?;
+        check_f32(
+            "map.been_close_radius_m",
+            self.been_close_radius_m,
+            0.0,
+            10.0,
+        )
+        .map_err(range)?;
+        check_count("map.density_tau", self.density_tau, 0, 100).map_err(range)?;
+        let c = &self.camera;
+        check_f32("map.camera.hfov_deg", c.hfov_deg, 1.0, 179.0).map_err(range)?;
+        check_f32("map.camera.height_m", c.height_m, 0.05, 5.0).map_err(range)?;
+        check_f32("map.camera.tilt_deg", c.tilt_deg, -89.0, 89.0).map_err(range)
+    }
+}
+
+impl PlannerConfig {
+    /// Checks every field (fields named `planner.*`).
+    pub fn validate(&self) -> MapResult<()> {
+        use aprr_config::{check_count, check_f32};
+        check_count("planner.dilation_cells", self.dilation_cells, 0, 50).map_err(range)?;
+        check_count(
+            "planner.replan_dilation_cells",
+            self.replan_dilation_cells,
+            0,
+            self.dilation_cells,
+        )
+        .map_err(range)?;
+        check_f32("planner.goal_radius_m", self.goal_radius_m, 0.0, 10.0).map_err(range)?;
+        check_count("planner.step_ring_cells", self.step_ring_cells, 1, 100).map_err(range)?;
+        check_f32("planner.turn_deg", self.turn_deg, 1.0, 180.0).map_err(range)?;
+        check_count(
+            "planner.clear_around_agent_cells",
+            self.clear_around_agent_cells,
+            0,
+            50,
+        )
+        .map_err(range)
     }
 }
 
@@ -195,7 +203,10 @@ impl MapFile {
             field: e.path().to_string(),
             message: e.message().to_string(),
         })?;
-        f.map.validate()?;
+        f.map
+            .validate()
+            .and_then(|()| f.planner.validate())
+            .map_err(|e| e.in_file(path))?;
         Ok(f)
     }
 }

@@ -18,5 +18,18 @@ pub enum MapError {
     Observation(String),
 }
 
+impl MapError {
+    /// A config error as read from `path` (the field is prefixed with the file).
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            MapError::Config { field, message } => MapError::Config {
+                field: format!("{}: {field}", path.display()),
+                message,
+            },
+            other => other,
+        }
+    }
+}
+
 /// Result alias of the map crate.
 pub type MapResult<T> = Result<T, MapError>;

@@ -56,6 +56,7 @@ pub fn load_checkpoint(
     device: &Device,
 ) -> PolicyResult<(ActorCritic, CheckpointMeta)> {
     let meta = read_meta(path)?;
+    check_finite_weights(path)?;
     let mut model = ActorCritic::new(&meta.net, device);
     let mut store = SafetensorsStore::from_file(path).validate(true);
     model
@@ -80,6 +81,7 @@ pub fn load_trunk_weights(
             "its net_config differs from this network's beyond stop_head".to_string(),
         ));
     }
+    check_finite_weights(path)?;
     let mut store = SafetensorsStore::from_file(path)
         .validate(true)
         .allow_partial(meta.net.stop_head != net.stop_head);
@@ -151,6 +153,48 @@ fn read_header_metadata(path: &Path) -> PolicyResult<BTreeMap<String, String>> {
         .iter()
         .filter_map(|(k, v)| v.as_str().map(|s| (k.clone(), s.to_string())))
         .collect())
+}
+
+/// Fails naming the first tensor of the safetensors file at `path` that holds a NaN or an
+/// infinity (a diverged training run), so such weights never reach an evaluation.
+fn check_finite_weights(path: &Path) -> PolicyResult<()> {
+    let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let not_safetensors = || bad(path, "not a safetensors file (bad header)".to_string());
+    let len: [u8; 8] = bytes
+        .get(..8)
+        .and_then(|b| b.try_into().ok())
+        .ok_or_else(not_safetensors)?;
+    let start = 8usize.saturating_add(u64::from_le_bytes(len) as usize);
+    let header = bytes.get(8..start).ok_or_else(not_safetensors)?;
+    let json: serde_json::Value = serde_json::from_slice(header).map_err(|_| not_safetensors())?;
+    let tensors = json.as_object().ok_or_else(not_safetensors)?;
+    for (name, t) in tensors.iter().filter(|(k, _)| *k != "__metadata__") {
+        if t.get("dtype").and_then(|d| d.as_str()) != Some("F32") {
+            continue;
+        }
+        let offsets = t
+            .get("data_offsets")
+            .and_then(|o| o.as_array())
+            .and_then(|o| Some((o.first()?.as_u64()?, o.get(1)?.as_u64()?)))
+            .ok_or_else(not_safetensors)?;
+        let data = bytes
+            .get(start + offsets.0 as usize..start + offsets.1 as usize)
+            .ok_or_else(not_safetensors)?;
+        let bad_value = data
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .find(|v| !v.is_finite());
+        if let Some(v) = bad_value {
+            return Err(bad(
+                path,
+                format!("tensor `{name}` holds {v}: the weights are not finite (a diverged run?)"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn bad(path: &Path, message: String) -> PolicyError {

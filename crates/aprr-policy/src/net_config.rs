@@ -139,8 +139,8 @@ impl NetConfig {
             ("map_factor", self.map_factor),
         ];
         for (name, v) in positive {
-            if v == 0 {
-                return Err(format!("net.{name} is 0, expected a positive size"));
+            if v == 0 || v > 4096 {
+                return Err(format!("net.{name} is {v}, expected a size in 1..=4096"));
             }
         }
         if self.conv_channels.contains(&0) {
@@ -166,9 +166,9 @@ impl NetConfig {
                 self.map_size, self.map_egocentric
             ));
         }
-        if self.max_depth_m.is_nan() || self.max_depth_m <= 0.0 {
+        if !(self.max_depth_m.is_finite() && self.max_depth_m > 0.0 && self.max_depth_m <= 100.0) {
             return Err(format!(
-                "net.max_depth_m = {}, expected > 0",
+                "net.max_depth_m is {}, expected a finite number in (0, 100]",
                 self.max_depth_m
             ));
         }

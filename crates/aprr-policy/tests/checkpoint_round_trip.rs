@@ -177,3 +177,19 @@ fn the_shipped_rl_star_checkpoint_loads_with_its_stop_head() {
     assert_eq!((step.probs.len(), step.stop.len()), (8, 2));
     assert!(step.stop.iter().all(|p| (0.0..=1.0).contains(p)));
 }
+
+#[test]
+fn a_checkpoint_holding_nan_weights_is_refused_naming_the_tensor() {
+    let config = NetConfig::default();
+    let model = ActorCritic::new(&config, &Device::flex());
+    let path = tmp("nan");
+    save_checkpoint(&path, &model, &meta(config)).unwrap();
+    let mut bytes = std::fs::read(&path).unwrap();
+    let header = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    // The first value of the data section (of some F32 tensor) becomes a NaN.
+    bytes[8 + header..8 + header + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    std::fs::write(&path, &bytes).unwrap();
+    let e = checkpoint_error(&path);
+    assert!(e.contains("holds NaN") && e.contains("not finite"), "{e}");
+    assert!(Policy::from_checkpoint(&path).is_err());
+}

@@ -53,7 +53,10 @@ impl SimDetectorConfig {
             field: e.path().to_string(),
             message: e.message().to_string(),
         })?;
-        c.validate()?;
+        c.validate().map_err(|e| PerceptionError::Config {
+            field: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         Ok(c)
     }
 

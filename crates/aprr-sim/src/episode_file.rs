@@ -15,6 +15,7 @@
 use crate::episode::Episode;
 use crate::error::{SimError, SimResult};
 use crate::home::GENERATOR_VERSION;
+use crate::home_library::HomeLibrary;
 use aprr_types::{EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -92,8 +93,41 @@ pub fn load_episodes(path: &Path) -> SimResult<Vec<Episode>> {
     parse_episodes(&text, &path.display().to_string())
 }
 
+/// Reads an episode file and checks every episode against the homes of `library`: the home
+/// exists in its split and the start pose is on the navigable grid. Errors name the line.
+pub fn load_episodes_checked(path: &Path, library: &HomeLibrary) -> SimResult<Vec<Episode>> {
+    let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let name = path.display().to_string();
+    let lined = parse_lined(&text, &name)?;
+    for (line, e) in &lined {
+        let home = library.get(e.split, e.home.0)?;
+        if !home.nav.is_navigable(glam::Vec2::new(e.start.x, e.start.y)) {
+            return Err(SimError::EpisodeFile {
+                path: name.clone(),
+                line: *line,
+                message: format!(
+                    "episode {}: the start ({:.2}, {:.2}) is not on the navigable grid of {} home {}",
+                    e.id.0, e.start.x, e.start.y, e.split, e.home.0
+                ),
+            });
+        }
+    }
+    Ok(lined.into_iter().map(|(_, e)| e).collect())
+}
+
 /// Parses episode-file text; `name` is used in errors.
 pub fn parse_episodes(text: &str, name: &str) -> SimResult<Vec<Episode>> {
+    Ok(parse_lined(text, name)?
+        .into_iter()
+        .map(|(_, e)| e)
+        .collect())
+}
+
+/// The episodes of episode-file text with their 1-based line numbers.
+fn parse_lined(text: &str, name: &str) -> SimResult<Vec<(usize, Episode)>> {
     let err = |line: usize, message: String| SimError::EpisodeFile {
         path: name.into(),
         line,
@@ -133,11 +167,22 @@ pub fn parse_episodes(text: &str, name: &str) -> SimResult<Vec<Episode>> {
         ));
     }
     let mut out = Vec::new();
+    let mut ids = std::collections::BTreeMap::new();
     for (i, l) in lines {
         let line = i + 1;
         let r: Record =
             serde_json::from_str(l).map_err(|e| err(line, format!("bad episode record: {e}")))?;
-        out.push(record_to_episode(r).map_err(|m| err(line, m))?);
+        let episode = record_to_episode(r).map_err(|m| err(line, m))?;
+        if let Some(first) = ids.insert(episode.id.0, line) {
+            return Err(err(
+                line,
+                format!(
+                    "episode id {} is used twice (first on line {first})",
+                    episode.id.0
+                ),
+            ));
+        }
+        out.push((line, episode));
     }
     Ok(out)
 }
@@ -154,6 +199,14 @@ fn record_to_episode(r: Record) -> Result<Episode, String> {
     };
     if r.start.iter().any(|v| !v.is_finite()) {
         return Err("start pose has a non-finite value".into());
+    }
+    let homes = crate::home_generator::homes_in_split(split);
+    if r.home >= homes {
+        return Err(format!(
+            "home {} is out of range: {split} has homes 0..{}",
+            r.home,
+            homes - 1
+        ));
     }
     Ok(Episode {
         id: EpisodeId(r.id),

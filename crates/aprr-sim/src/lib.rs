@@ -41,7 +41,8 @@ pub use config::{
 pub use env::{EndReason, Env, GroundTruth, Privileged, StepResult};
 pub use episode::{Episode, EpisodeGeometry, GoalViewpoint};
 pub use episode_file::{
-    EPISODE_FORMAT, EPISODE_FORMAT_VERSION, load_episodes, parse_episodes, save_episodes,
+    EPISODE_FORMAT, EPISODE_FORMAT_VERSION, load_episodes, load_episodes_checked, parse_episodes,
+    save_episodes,
 };
 pub use episode_sampler::{
     PreparedEpisode, VAL_EPISODES, goal_pairs, sample_episode, sample_episode_with_geometry,

@@ -1,7 +1,8 @@
 //! Bad input gets a clear error naming what was wrong, never a panic.
 
 use aprr_sim::{
-    HomeLibrary, SimConfig, SimError, parse_episodes, parse_resolution, save_episodes, val_episodes,
+    HomeLibrary, SimConfig, SimError, load_episodes_checked, parse_episodes, parse_resolution,
+    save_episodes, val_episodes,
 };
 use aprr_types::Split;
 
@@ -74,6 +75,46 @@ fn episode_files_round_trip_and_bad_lines_are_named() {
 
     let e = parse_episodes("", "empty.jsonl").unwrap_err().to_string();
     assert!(e.contains("empty.jsonl:1:"), "{e}");
+
+    // An id used twice: the second line is named, with the first.
+    let twice = format!("{text}{}\n", text.lines().nth(2).unwrap());
+    let e = parse_episodes(&twice, "ep.jsonl").unwrap_err().to_string();
+    assert!(
+        e.starts_with("ep.jsonl:7:") && e.contains("id 1 is used twice (first on line 3)"),
+        "{e}"
+    );
+
+    // A home out of the split's range.
+    let far = text.replacen("\"home\":0,", "\"home\":12,", 1);
+    let e = parse_episodes(&far, "ep.jsonl").unwrap_err().to_string();
+    assert!(
+        e.starts_with("ep.jsonl:2:") && e.contains("home 12 is out of range"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_episode_file_whose_start_is_off_the_navigable_grid_is_refused_naming_the_line() {
+    let lib = HomeLibrary::new(SimConfig::default());
+    let episodes = val_episodes(&lib).unwrap();
+    let path = std::env::temp_dir().join(format!("aprr-episodes-off-{}.jsonl", std::process::id()));
+    save_episodes(&path, &episodes[..3]).unwrap();
+    assert_eq!(load_episodes_checked(&path, &lib).unwrap(), episodes[..3]);
+    // Episode 1 starts at (-50, -50): outside every home.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.lines().nth(2).unwrap();
+    let i = start.find("\"start\":[").unwrap() + "\"start\":[".len();
+    let j = i + start[i..].find(',').unwrap();
+    let k = j + 1 + start[j + 1..].find(',').unwrap();
+    let moved = format!("{}-50,-50{}", &start[..i], &start[k..]);
+    std::fs::write(&path, text.replacen(start, &moved, 1)).unwrap();
+    let e = load_episodes_checked(&path, &lib).unwrap_err().to_string();
+    std::fs::remove_file(&path).ok();
+    assert!(
+        e.contains(":3:")
+            && e.contains("episode 1: the start (-50.00, -50.00) is not on the navigable grid"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -27,6 +27,23 @@ pub enum TrainError {
         /// What is wrong.
         message: String,
     },
+    /// An update produced a loss or gradient that is not a finite number (training diverged);
+    /// the run stops before it would write a checkpoint, so the last good one stays.
+    #[error(
+        "update {update}: {field} is {value}, not a finite number: training diverged (lower the \
+         learning rate or check the config); the last checkpoint written is the last good one"
+    )]
+    NonFinite {
+        /// The update that diverged.
+        update: u64,
+        /// The statistic.
+        field: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// Another process holds the run directory, or a file of it could not be written.
+    #[error(transparent)]
+    RunDir(#[from] aprr_run_dir::RunDirError),
     /// The simulator failed.
     #[error(transparent)]
     Sim(#[from] aprr_sim::SimError),

@@ -56,15 +56,36 @@ pub fn save_train_checkpoint<E: VecEnv>(trainer: &Trainer<E>, dir: &Path) -> Tra
     let path = tmp.join("trainer.json");
     std::fs::write(&path, serde_json::to_vec(&file).expect("serialisable"))
         .map_err(io_error(&path))?;
+    // Swap: the old checkpoint moves aside, the new one in, then the old one goes. A crash at any
+    // point leaves a whole checkpoint under `dir` or `dir.old` (which loading falls back to).
+    let old = dir.with_extension("old");
     if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(io_error(dir))?;
+        if old.exists() {
+            std::fs::remove_dir_all(&old).map_err(io_error(&old))?;
+        }
+        std::fs::rename(dir, &old).map_err(io_error(&old))?;
     }
-    std::fs::rename(&tmp, dir).map_err(io_error(dir))
+    std::fs::rename(&tmp, dir).map_err(io_error(dir))?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(io_error(&old))?;
+    }
+    Ok(())
+}
+
+/// The checkpoint directory to load: `dir`, or `dir.old` when a crash between the two renames of
+/// [`save_train_checkpoint`] left only that one whole.
+pub fn whole_checkpoint_dir(dir: &Path) -> std::path::PathBuf {
+    let old = dir.with_extension("old");
+    if !dir.join("trainer.json").exists() && old.join("trainer.json").exists() {
+        return old;
+    }
+    dir.to_path_buf()
 }
 
 /// Loads the checkpoint in `dir` into `trainer` (made with the same config, the step budget and
 /// checkpoint interval aside).
 pub fn load_train_checkpoint<E: VecEnv>(trainer: &mut Trainer<E>, dir: &Path) -> TrainResult<()> {
+    let dir = &whole_checkpoint_dir(dir);
     let bad = |message: String| TrainError::Resume {
         path: dir.display().to_string(),
         message,

@@ -230,6 +230,14 @@ impl Default for TrainConfig {
     }
 }
 
+/// A range error as the crate's config error.
+fn range(e: aprr_config::RangeError) -> TrainError {
+    TrainError::Config {
+        field: e.field,
+        message: format!("is {}, expected {}", e.value, e.expected),
+    }
+}
+
 impl TrainConfig {
     /// Reads a TOML file and the chain of `base` files it names (missing fields take defaults,
     /// unknown fields are errors) and checks it.
@@ -242,7 +250,13 @@ impl TrainConfig {
             field: e.path().to_string(),
             message: e.message().to_string(),
         })?;
-        c.validate().map_err(|e| err(e.to_string()))?;
+        c.validate().map_err(|e| match e {
+            TrainError::Config { field, message } => TrainError::Config {
+                field: format!("{}: {field}", path.display()),
+                message,
+            },
+            other => err(other.to_string()),
+        })?;
         Ok(c)
     }
 
@@ -254,57 +268,48 @@ impl TrainConfig {
         })
     }
 
-    /// Checks every value, naming the first bad field and what was expected.
+    /// Checks every value, naming the first bad field, its value and the allowed range.
     pub fn validate(&self) -> TrainResult<()> {
-        let bad = |field: &str, message: String| {
-            Err(TrainError::Config {
-                field: field.into(),
-                message,
-            })
-        };
+        use aprr_config::{check_count, check_f32, check_positive};
         let o = &self.optimizer;
-        if self.num_envs == 0 || self.rollout_steps == 0 || o.epochs == 0 {
-            return bad(
-                "num_envs / rollout_steps / optimizer.epochs",
-                "expected positive counts".into(),
-            );
-        }
+        check_count("num_envs", self.num_envs, 1, 1024).map_err(range)?;
+        check_count("rollout_steps", self.rollout_steps, 1, 100_000).map_err(range)?;
+        check_count("total_env_steps", self.total_env_steps, 1, u64::MAX).map_err(range)?;
+        check_count("checkpoint_every", self.checkpoint_every, 1, u64::MAX).map_err(range)?;
+        check_positive("optimizer.lr", o.lr, 1.0).map_err(range)?;
+        check_positive("optimizer.adam_eps", o.adam_eps, 1.0).map_err(range)?;
+        check_positive("optimizer.max_grad_norm", o.max_grad_norm, 1e6).map_err(range)?;
+        check_count("optimizer.epochs", o.epochs, 1, 1000).map_err(range)?;
         if o.minibatches == 0 || !self.num_envs.is_multiple_of(o.minibatches) {
-            return bad(
-                "optimizer.minibatches",
-                format!(
+            return Err(TrainError::Config {
+                field: "optimizer.minibatches".into(),
+                message: format!(
                     "{} does not divide num_envs = {} (minibatches are whole environments)",
                     o.minibatches, self.num_envs
                 ),
-            );
-        }
-        let positive = |x: f64| x > 0.0 && x.is_finite();
-        if !positive(o.lr) || !positive(self.ppo.clip as f64) || !positive(o.max_grad_norm as f64) {
-            return bad(
-                "optimizer.lr / ppo.clip / optimizer.max_grad_norm",
-                "expected > 0".into(),
-            );
+            });
         }
         let p = &self.ppo;
-        if !(0.0..=1.0).contains(&p.gamma) || !(0.0..=1.0).contains(&p.gae_lambda) {
-            return bad(
-                "ppo.gamma / ppo.gae_lambda",
-                "expected values in [0, 1]".into(),
-            );
-        }
+        check_positive("ppo.clip", p.clip, 10.0).map_err(range)?;
+        check_f32("ppo.value_coef", p.value_coef, 0.0, 1000.0).map_err(range)?;
+        check_f32("ppo.entropy_coef", p.entropy_coef, 0.0, 10.0).map_err(range)?;
+        check_f32("ppo.gamma", p.gamma, 0.0, 1.0).map_err(range)?;
+        check_f32("ppo.gae_lambda", p.gae_lambda, 0.0, 1.0).map_err(range)?;
         self.validate_imitation()?;
         self.validate_stop_head()?;
-        if self.checkpoint_every == 0 {
-            return bad("checkpoint_every", "expected at least 1".into());
-        }
-        if self.task.perception == PerceptionMode::Onnx {
-            return bad(
-                "task.perception",
-                "`onnx`: training with the onnx detector is not supported, expected `gt` or \
-                 `sim-detector`"
+        let t = &self.task;
+        if t.perception == PerceptionMode::Onnx {
+            return Err(TrainError::Config {
+                field: "task.perception".into(),
+                message: "`onnx`: training with the onnx detector is not supported, expected \
+                          `gt` or `sim-detector`"
                     .into(),
-            );
+            });
         }
+        check_count("task.max_steps", t.max_steps, 1, 100_000).map_err(range)?;
+        check_f32("task.slack_reward", t.slack_reward, -100.0, 100.0).map_err(range)?;
+        check_f32("task.success_reward", t.success_reward, -1000.0, 1000.0).map_err(range)?;
+        check_f32("task.distance_weight", t.distance_weight, -100.0, 100.0).map_err(range)?;
         self.net.validate().map_err(|m| TrainError::Config {
             field: "net".into(),
             message: m,
@@ -313,40 +318,20 @@ impl TrainConfig {
 
     /// Checks the `[imitation]` fields.
     fn validate_imitation(&self) -> TrainResult<()> {
-        let bad = |field: &str, message: String| {
-            Err(TrainError::Config {
-                field: format!("imitation.{field}"),
-                message,
-            })
-        };
+        use aprr_config::check_f32;
         let i = &self.imitation;
-        if !(0.0..=1.0).contains(&i.expert_share_end) {
-            return bad(
-                "expert_share_end",
-                format!("{}, expected a share in [0, 1]", i.expert_share_end),
-            );
-        }
-        for (field, w) in [
-            ("visible_weight", i.visible_weight),
-            ("stop_weight", i.stop_weight),
-        ] {
-            if !(w.is_finite() && w > 0.0) {
-                return bad(field, format!("{w}, expected a weight > 0"));
-            }
-        }
-        if !(i.value_coef.is_finite() && i.value_coef >= 0.0) {
-            return bad("value_coef", format!("{}, expected >= 0", i.value_coef));
-        }
-        Ok(())
+        check_f32("imitation.expert_share_end", i.expert_share_end, 0.0, 1.0).map_err(range)?;
+        check_f32("imitation.visible_weight", i.visible_weight, 1e-6, 1e6).map_err(range)?;
+        check_f32("imitation.stop_weight", i.stop_weight, 1e-6, 1e6).map_err(range)?;
+        check_f32("imitation.value_coef", i.value_coef, 0.0, 1000.0).map_err(range)
     }
 
     /// Checks the `[stop_head]` fields against the rest.
     fn validate_stop_head(&self) -> TrainResult<()> {
         let s = &self.stop_head;
-        let w = s.positive_weight;
-        let message = if !(w.is_finite() && w > 0.0) {
-            format!("stop_head.positive_weight is {w}, expected a weight > 0")
-        } else if s.env_steps == 0 {
+        aprr_config::check_f32("stop_head.positive_weight", s.positive_weight, 1e-6, 1e6)
+            .map_err(range)?;
+        let message = if s.env_steps == 0 {
             return Ok(());
         } else if self.net.stop_head == 0 {
             "stop_head.env_steps > 0 needs a STOP head: net.stop_head > 0".into()

@@ -5,7 +5,7 @@
 
 use crate::error::{TrainError, TrainResult, io_error};
 use crate::learning_curve::write_learning_curves;
-use crate::train_checkpoint::{load_train_checkpoint, save_train_checkpoint};
+use crate::train_checkpoint::{load_train_checkpoint, save_train_checkpoint, whole_checkpoint_dir};
 use crate::train_config::TrainConfig;
 use crate::trainer::Trainer;
 use crate::update_metrics::UpdateMetrics;
@@ -36,13 +36,14 @@ pub fn run_training<E: VecEnv>(
 ) -> TrainResult<Vec<UpdateMetrics>> {
     let out = &options.out;
     std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let _lock = aprr_run_dir::RunLock::acquire(out)?;
     let mut trainer = Trainer::new(config.clone(), envs)?;
     let metrics_path = out.join("metrics.jsonl");
     let mut history = Vec::new();
     if options.resume {
         load_train_checkpoint(&mut trainer, &out.join("checkpoint"))?;
         history = read_metrics(&metrics_path, trainer.updates())?;
-    } else if out.join("checkpoint").exists() {
+    } else if whole_checkpoint_dir(&out.join("checkpoint")).exists() {
         return Err(TrainError::Config {
             field: out.display().to_string(),
             message: "holds a run already: pass --resume to continue it or choose another --out"
@@ -50,8 +51,7 @@ pub fn run_training<E: VecEnv>(
         });
     }
     let text = config.to_toml()?;
-    let config_path = out.join("config.toml");
-    std::fs::write(&config_path, text).map_err(io_error(&config_path))?;
+    aprr_run_dir::atomic_write(&out.join("config.toml"), text.as_bytes())?;
     write_metrics(&metrics_path, &history)?;
     let bar = progress_bar(options, &config, trainer.env_steps());
     let finished_before = trainer.finished();
@@ -70,6 +70,22 @@ pub fn run_training<E: VecEnv>(
                 m.success_rate, m.mean_return, m.steps_per_s
             )
         });
+        if !options.progress
+            && (trainer.updates().is_multiple_of(config.checkpoint_every) || trainer.finished())
+        {
+            // No terminal (a batch job): a plain line per checkpoint shows it is alive.
+            eprintln!(
+                "update {} ({}), {}/{} env steps, {:.0} s: success {:.3}, return {:.2}, {:.0} steps/s",
+                m.update,
+                m.phase,
+                m.env_steps,
+                config.total_env_steps,
+                m.wall_s,
+                m.success_rate,
+                m.mean_return,
+                m.steps_per_s
+            );
+        }
         history.push(m);
         if trainer.updates() % config.checkpoint_every == 0 || trainer.finished() {
             checkpoint(&trainer, out, &options.name, &history)?;
@@ -91,8 +107,9 @@ fn checkpoint<E: VecEnv>(
 ) -> TrainResult<()> {
     let dir = out.join("checkpoint");
     save_train_checkpoint(trainer, &dir)?;
-    let model = out.join("model.safetensors");
-    std::fs::copy(dir.join("model.safetensors"), &model).map_err(io_error(&model))?;
+    let from = dir.join("model.safetensors");
+    let bytes = std::fs::read(&from).map_err(io_error(&from))?;
+    aprr_run_dir::atomic_write(&out.join("model.safetensors"), &bytes)?;
     write_learning_curves(out, name, history)
 }
 
@@ -139,13 +156,14 @@ pub fn read_metrics(path: &Path, updates: u64) -> TrainResult<Vec<UpdateMetrics>
     Ok(out)
 }
 
+/// Rewrites `metrics.jsonl` with exactly `metrics`, atomically.
 fn write_metrics(path: &Path, metrics: &[UpdateMetrics]) -> TrainResult<()> {
     let mut text = String::new();
     for m in metrics {
         text.push_str(&serde_json::to_string(m).expect("serialisable"));
         text.push('\n');
     }
-    std::fs::write(path, text).map_err(io_error(path))
+    Ok(aprr_run_dir::atomic_write(path, text.as_bytes())?)
 }
 
 fn append_metric(path: &Path, m: &UpdateMetrics) -> TrainResult<()> {

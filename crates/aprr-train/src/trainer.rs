@@ -169,6 +169,7 @@ impl<E: VecEnv> Trainer<E> {
             ..UpdateMetrics::default()
         };
         phase.learn(self, &advantages, &returns, &mut m);
+        check_finite(&m, self.updates + 1)?;
         m.learning_s = t_learn.elapsed().as_secs_f64();
         self.updates += 1;
         self.env_steps += self.config.batch_steps();
@@ -356,6 +357,27 @@ impl<E: VecEnv> Trainer<E> {
     }
 }
 
+/// Fails on the first loss or gradient statistic of `m` that is not finite (update `update`).
+fn check_finite(m: &UpdateMetrics, update: u64) -> TrainResult<()> {
+    let fields = [
+        ("the policy loss", m.policy_loss),
+        ("the value loss", m.value_loss),
+        ("the entropy", m.entropy),
+        ("the approximate KL", m.approx_kl),
+        ("the imitation loss", m.bc_loss),
+        ("the STOP-head loss", m.stop_loss),
+        ("the gradient norm", m.grad_norm),
+    ];
+    match fields.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((field, value)) => Err(crate::TrainError::NonFinite {
+            update,
+            field,
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Access for checkpointing (in `train_checkpoint.rs`).
 impl<E: VecEnv> Trainer<E> {
     pub(crate) fn parts(&self) -> (&ActorCritic, &ModuleOptimizer, TrainerState, &E) {
@@ -419,5 +441,35 @@ impl<E: VecEnv> Trainer<E> {
 
     pub(crate) fn device(&self) -> &Device {
         &self.device
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_non_finite_loss_or_gradient_stops_training_naming_it() {
+        let ok = UpdateMetrics {
+            explained_variance: f32::NAN, // constant returns: NaN is legitimate here
+            ..UpdateMetrics::default()
+        };
+        assert!(check_finite(&ok, 3).is_ok());
+        let diverged = UpdateMetrics {
+            grad_norm: f32::NAN,
+            ..UpdateMetrics::default()
+        };
+        let e = check_finite(&diverged, 7).unwrap_err().to_string();
+        assert!(e.starts_with("update 7: the gradient norm is NaN"), "{e}");
+        let inf = UpdateMetrics {
+            value_loss: f32::INFINITY,
+            ..UpdateMetrics::default()
+        };
+        assert!(
+            check_finite(&inf, 1)
+                .unwrap_err()
+                .to_string()
+                .contains("value loss is inf")
+        );
     }
 }

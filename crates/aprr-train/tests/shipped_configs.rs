@@ -137,6 +137,18 @@ fn bad_configs_name_the_file_and_the_field() {
             "stop_head.positive_weight",
         ),
         ("base = \"base.toml\"\nbc_env_steps = 5\n", "unknown field"),
+        ("[ppo]\nentropy_coef = nan\n", "ppo.entropy_coef: is NaN"),
+        (
+            "[optimizer]\nadam_eps = -1.0\n",
+            "optimizer.adam_eps: is -1, expected a finite number in (0, 1]",
+        ),
+        ("total_env_steps = 0\n", "total_env_steps: is 0"),
+        (
+            "[task]\nmax_steps = 0\n",
+            "task.max_steps: is 0, expected 1..=100000",
+        ),
+        ("[net]\nmax_depth_m = inf\n", "net.max_depth_m is inf"),
+        ("[optimizer]\nlr = nan\n", "optimizer.lr: is NaN"),
         ("base = \"missing.toml\"\n", "missing.toml"),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {

@@ -1,0 +1,184 @@
+//! A run's identity (`run.json`): what was evaluated, with what and by which binary. A resume
+//! into a directory whose manifest differs is refused, naming the fields that differ, so one
+//! directory never mixes results of two agents, splits or configs.
+
+use crate::error::{EvalError, EvalResult};
+use crate::evaluation::EvalConfig;
+use aprr_agent::{AgentKind, RuleConfig};
+use aprr_perception::PerceptionMode;
+use aprr_run_dir::{sha256_file, sha256_hex};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// Version of the manifest layout.
+pub const RUN_MANIFEST_VERSION: u32 = 1;
+
+/// The manifest of an evaluation run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunManifest {
+    /// Layout version ([`RUN_MANIFEST_VERSION`]).
+    pub format_version: u32,
+    /// The agent (`fbe`, `rule`, `rl`).
+    pub agent: String,
+    /// The perception mode.
+    pub perception: String,
+    /// The split.
+    pub split: String,
+    /// Where the episodes come from (`val`, `train from seed S`, or an episode file and its
+    /// SHA-256); a run may later evaluate more or fewer of them.
+    pub episode_source: String,
+    /// Step limit of an episode.
+    pub max_steps: u32,
+    /// The resolved simulator config.
+    pub sim_config: Value,
+    /// SHA-256 of `sim_config` (its JSON).
+    pub sim_config_sha256: String,
+    /// The resolved Rule* / FBE config (`null` for RL*).
+    pub agent_config: Value,
+    /// SHA-256 of `agent_config`.
+    pub agent_config_sha256: String,
+    /// The simulated detector's resolved config (`null` in the other modes).
+    pub detector_config: Value,
+    /// SHA-256 of `detector_config`.
+    pub detector_config_sha256: String,
+    /// The detector's confidence threshold (`sim-detector`).
+    pub threshold: Option<f32>,
+    /// The RL checkpoint and its SHA-256 (RL* only).
+    pub checkpoint: Option<(String, String)>,
+    /// RL*'s action selection.
+    pub rl_actions: Option<String>,
+    /// The ONNX model and class files with their SHA-256 (`onnx` only).
+    pub onnx_model: Option<Vec<(String, String)>>,
+    /// The binary that wrote the run (`aprr 0.1.0, git <commit>`); recorded, not compared.
+    pub binary: String,
+}
+
+/// Fields recorded but not part of a run's identity.
+const NOT_COMPARED: [&str; 1] = ["binary"];
+
+fn hashed(v: &Value) -> String {
+    sha256_hex(v.to_string().as_bytes())
+}
+
+fn json<T: Serialize>(t: &T) -> Value {
+    serde_json::to_value(t).expect("configs serialise")
+}
+
+impl RunManifest {
+    /// The manifest of `config` evaluated on `split` episodes from `episode_source`.
+    pub fn of(
+        config: &EvalConfig,
+        split: &str,
+        agent_config: Option<&RuleConfig>,
+    ) -> EvalResult<Self> {
+        let sim_config = json(&config.sim);
+        let agent_config = agent_config.map_or(Value::Null, json);
+        let sim_detector = config.perception.mode == PerceptionMode::SimDetector;
+        let detector_config = if sim_detector {
+            json(&config.perception.sim_detector)
+        } else {
+            Value::Null
+        };
+        let rl = config.agent == AgentKind::Rl;
+        let checkpoint = if rl {
+            let hash =
+                sha256_file(&config.checkpoint).map_err(|e| EvalError::Invalid(e.to_string()))?;
+            Some((config.checkpoint.display().to_string(), hash))
+        } else {
+            None
+        };
+        let onnx_model = match (&config.perception.onnx_model, config.perception.mode) {
+            (Some((model, classes, _)), PerceptionMode::Onnx) => Some(
+                [model, classes]
+                    .iter()
+                    .map(|p| {
+                        let h = sha256_file(p).map_err(|e| EvalError::Invalid(e.to_string()))?;
+                        Ok((p.display().to_string(), h))
+                    })
+                    .collect::<EvalResult<Vec<_>>>()?,
+            ),
+            _ => None,
+        };
+        Ok(Self {
+            format_version: RUN_MANIFEST_VERSION,
+            agent: config.agent.name().into(),
+            perception: config.perception.mode.name().into(),
+            split: split.into(),
+            episode_source: config.episode_source.clone(),
+            max_steps: config.sim.episode.max_steps,
+            sim_config_sha256: hashed(&sim_config),
+            sim_config,
+            agent_config_sha256: hashed(&agent_config),
+            agent_config,
+            detector_config_sha256: hashed(&detector_config),
+            detector_config,
+            threshold: sim_detector.then_some(config.perception.sim_detector.threshold),
+            checkpoint,
+            rl_actions: rl.then(|| format!("{:?}", config.rl_actions)),
+            onnx_model,
+            binary: config.binary.clone(),
+        })
+    }
+
+    /// The fields (top-level, and inside the configs as `config.field`) where `other` differs,
+    /// `binary` aside.
+    pub fn differences(&self, other: &Self) -> Vec<String> {
+        let (a, b) = (json(self), json(other));
+        let (Value::Object(a), Value::Object(b)) = (a, b) else {
+            return vec!["manifest".into()];
+        };
+        let mut out = Vec::new();
+        for (key, va) in &a {
+            if NOT_COMPARED.contains(&key.as_str()) || key.ends_with("_sha256") {
+                continue;
+            }
+            let vb = b.get(key).unwrap_or(&Value::Null);
+            if va == vb {
+                continue;
+            }
+            match (va, vb) {
+                (Value::Object(x), Value::Object(y)) => {
+                    for leaf in differing_leaves(x, y, key) {
+                        out.push(leaf);
+                    }
+                }
+                _ => out.push(format!("{key} ({} vs {})", short(va), short(vb))),
+            }
+        }
+        out
+    }
+}
+
+/// The dotted paths of the leaves where two JSON objects differ.
+fn differing_leaves(
+    a: &serde_json::Map<String, Value>,
+    b: &serde_json::Map<String, Value>,
+    prefix: &str,
+) -> Vec<String> {
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let mut out = Vec::new();
+    for k in keys {
+        let (x, y) = (
+            a.get(k).unwrap_or(&Value::Null),
+            b.get(k).unwrap_or(&Value::Null),
+        );
+        let path = format!("{prefix}.{k}");
+        match (x, y) {
+            _ if x == y => {}
+            (Value::Object(x), Value::Object(y)) => out.extend(differing_leaves(x, y, &path)),
+            _ => out.push(format!("{path} ({} vs {})", short(x), short(y))),
+        }
+    }
+    out
+}
+
+fn short(v: &Value) -> String {
+    let s = v.to_string();
+    if s.chars().count() > 60 {
+        format!("{}...", s.chars().take(57).collect::<String>())
+    } else {
+        s
+    }
+}

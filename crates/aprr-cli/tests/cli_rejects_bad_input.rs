@@ -1,17 +1,8 @@
 //! The CLI answers bad input with a clear message and a non-zero exit, never a panic.
 
-use std::process::Command;
+mod common;
 
-fn aprr(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_aprr"))
-        .args(args)
-        .output()
-        .expect("run aprr");
-    let text =
-        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
-    assert!(!text.contains("panicked"), "aprr {args:?} panicked: {text}");
-    (out.status.success(), text)
-}
+use common::aprr;
 
 #[test]
 fn unknown_split() {

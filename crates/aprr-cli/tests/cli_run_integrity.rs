@@ -2,19 +2,11 @@
 //! resumes the run with its own saved config, episode files are evaluated and checked, thread
 //! counts are capped, a batch job prints plain progress lines, and `--help` lists every verb.
 
+mod common;
+
+use common::aprr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn aprr(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_aprr"))
-        .args(args)
-        .output()
-        .expect("run aprr");
-    let text =
-        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
-    assert!(!text.contains("panicked"), "aprr {args:?} panicked: {text}");
-    (out.status.success(), text)
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("aprr-cli-integrity-{name}-{}", std::process::id()));

@@ -17,19 +17,23 @@ pub struct RangeError {
 
 /// A finite `v` in `lo..=hi`.
 pub fn check_f32(field: &str, v: f32, lo: f32, hi: f32) -> Result<(), RangeError> {
-    if v.is_finite() && v >= lo && v <= hi {
-        return Ok(());
-    }
-    Err(RangeError {
-        field: field.into(),
-        value: v.to_string(),
-        expected: format!("a finite number in {lo}..={hi}"),
-    })
+    check_finite_in(field, v, lo, hi)
 }
 
 /// A finite `v` in `lo..=hi`.
 pub fn check_f64(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), RangeError> {
-    if v.is_finite() && v >= lo && v <= hi {
+    check_finite_in(field, v, lo, hi)
+}
+
+/// A finite `v` in `lo..=hi`, compared as `f64`, shown as given (an `f32` 0.1 stays "0.1").
+fn check_finite_in<T: Into<f64> + Display + Copy>(
+    field: &str,
+    v: T,
+    lo: T,
+    hi: T,
+) -> Result<(), RangeError> {
+    let x = v.into();
+    if x.is_finite() && x >= lo.into() && x <= hi.into() {
         return Ok(());
     }
     Err(RangeError {

@@ -1,35 +1,16 @@
 //! The evaluator: an interrupted run resumed on the same directory gives the same summary as an
 //! uninterrupted one, and 1 and 2 threads give identical episode logs apart from wall times.
 
-use aprr_agent::{AgentKind, RuleConfig};
-use aprr_eval::{EvalConfig, PerceptionConfig, evaluate, read_results};
+mod common;
+
+use aprr_agent::AgentKind;
+use aprr_eval::{EvalConfig, evaluate, read_results};
 use aprr_perception::PerceptionMode;
 use aprr_sim::{HomeLibrary, SimConfig, val_episodes};
-use aprr_sim_perception::SimDetectorConfig;
 use std::path::PathBuf;
 
 fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
-    let mut sim = SimConfig::default();
-    sim.episode.max_steps = 120;
-    EvalConfig {
-        agent: AgentKind::Rule,
-        rule: RuleConfig::default(),
-        checkpoint: PathBuf::from("models/rl_star.safetensors"),
-        rl_actions: aprr_policy::ActionSelection::Sample,
-        perception: PerceptionConfig {
-            mode,
-            sim_detector: SimDetectorConfig::default(),
-            onnx_model: None,
-        },
-        sim,
-        threads,
-        out,
-        viz: 0,
-        progress: false,
-        episode_source: "the val split".into(),
-        binary: "test".into(),
-        force_new: false,
-    }
+    common::eval_config(out, AgentKind::Rule, mode, threads, 120)
 }
 
 fn tmp(name: &str) -> PathBuf {

@@ -1,35 +1,16 @@
 //! Rule* on hand-built homes: it finds a visible target and stops at a viewpoint; when the target
 //! cannot be reached it gives up with a clear end reason instead of looping to the step limit.
 
+mod common;
+
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_eval::run_episode;
 use aprr_perception::{Detections, Vocabulary};
 use aprr_sim::{EndReason, Env, Episode, HomeLibrary, SimConfig, home_from_ascii};
 use aprr_sim_perception::{GtDetector, SimFrame, SimPerception};
-use aprr_types::{EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split};
+use aprr_types::{EpisodeId, HomeIndex, Pose2, Split};
+use common::{ROOM, goal};
 use std::sync::Arc;
-
-fn goal() -> Goal {
-    Goal {
-        object: ObjectCategory::from_name("cup").unwrap(),
-        start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
-        goal_receptacle: ReceptacleCategory::from_name("shelves").unwrap(),
-    }
-}
-
-/// 0.5 m cells: a 7 m x 4 m room, a table with a cup at its right end.
-const ROOM: &str = "
-################
-#..............#
-#..............#
-#..............#
-#...........To.#
-#...........TT.#
-#..............#
-#..............#
-#..............#
-################
-";
 
 #[test]
 fn finds_a_visible_target_and_stops_at_a_viewpoint() {

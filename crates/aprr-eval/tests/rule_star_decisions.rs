@@ -3,36 +3,15 @@
 //! fall-back to the target seen anywhere, the stop rule (in the goal region, facing the object),
 //! and stuck and loop detection with the blacklist of failing goals.
 
+mod common;
+
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_perception::{Category, Detections, Vocabulary};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig, home_from_ascii};
 use aprr_sim_perception::{GtDetector, SimFrame, SimPerception};
-use aprr_types::{
-    Action, EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split,
-};
+use aprr_types::{Action, EpisodeId, HomeIndex, Pose2, Split};
+use common::{ROOM, goal};
 use std::sync::Arc;
-
-fn goal() -> Goal {
-    Goal {
-        object: ObjectCategory::from_name("cup").unwrap(),
-        start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
-        goal_receptacle: ReceptacleCategory::from_name("shelves").unwrap(),
-    }
-}
-
-/// 0.5 m cells: a 7 m x 4 m room, a table with a cup at its right end.
-const ROOM: &str = "
-################
-#..............#
-#..............#
-#..............#
-#...........To.#
-#...........TT.#
-#..............#
-#..............#
-#..............#
-################
-";
 
 /// A table without a cup in the first room, a door to a second room with a cup on a table.
 const TWO_ROOMS: &str = "
@@ -171,7 +150,7 @@ fn the_stop_rule_stops_in_the_goal_region_facing_the_object() {
     let last = steps.last().unwrap();
     assert_eq!(last.action, Action::Stop);
     assert_eq!(agent.stop_reason(), Some("stopped_at_target"));
-    // The cup stands at the centre of the `o` cell: (6.75, 2.75).
+    // The cup stands at the centre of ROOM's `o` cell: (6.75, 2.75).
     let (dx, dy) = (6.75 - last.pose.x, 2.75 - last.pose.y);
     let distance = (dx * dx + dy * dy).sqrt();
     let mut error = dy.atan2(dx) - last.pose.yaw;

@@ -3,30 +3,16 @@
 //! smaller request keeps the rest, two evaluations cannot share a directory, a duplicate record is
 //! an error, and `--force-new` moves the old run aside.
 
-use aprr_agent::{AgentKind, RuleConfig};
-use aprr_eval::{EvalConfig, PerceptionConfig, evaluate, read_results};
+mod common;
+
+use aprr_agent::AgentKind;
+use aprr_eval::{EvalConfig, evaluate, read_results};
 use aprr_perception::PerceptionMode;
 use aprr_sim::{Episode, HomeLibrary, SimConfig, val_episodes};
 use std::path::PathBuf;
 
 fn config(out: PathBuf, agent: AgentKind) -> EvalConfig {
-    let mut sim = SimConfig::default();
-    sim.episode.max_steps = 60;
-    EvalConfig {
-        agent,
-        rule: RuleConfig::default(),
-        checkpoint: PathBuf::from("no/such/checkpoint.safetensors"),
-        rl_actions: aprr_policy::ActionSelection::Sample,
-        perception: PerceptionConfig::of_mode(PerceptionMode::Gt),
-        sim,
-        threads: 2,
-        out,
-        viz: 0,
-        progress: false,
-        episode_source: "the val split".into(),
-        binary: "test".into(),
-        force_new: false,
-    }
+    common::eval_config(out, agent, PerceptionMode::Gt, 2, 60)
 }
 
 fn tmp(name: &str) -> PathBuf {

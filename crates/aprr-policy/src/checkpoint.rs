@@ -55,8 +55,9 @@ pub fn load_checkpoint(
     path: &Path,
     device: &Device,
 ) -> PolicyResult<(ActorCritic, CheckpointMeta)> {
-    let meta = read_meta(path)?;
-    check_finite_weights(path)?;
+    let header = read_header(path)?;
+    let meta = meta_of(path, &header)?;
+    check_finite_weights(path, &header)?;
     let mut model = ActorCritic::new(&meta.net, device);
     let mut store = SafetensorsStore::from_file(path).validate(true);
     model
@@ -74,14 +75,15 @@ pub fn load_trunk_weights(
     model: &mut ActorCritic,
     net: &NetConfig,
 ) -> PolicyResult<CheckpointMeta> {
-    let meta = read_meta(path)?;
+    let header = read_header(path)?;
+    let meta = meta_of(path, &header)?;
     if !meta.net.same_trunk(net) {
         return Err(bad(
             path,
             "its net_config differs from this network's beyond stop_head".to_string(),
         ));
     }
-    check_finite_weights(path)?;
+    check_finite_weights(path, &header)?;
     let mut store = SafetensorsStore::from_file(path)
         .validate(true)
         .allow_partial(meta.net.stop_head != net.stop_head);
@@ -93,7 +95,12 @@ pub fn load_trunk_weights(
 
 /// Reads and checks the metadata of a checkpoint without its weights.
 pub fn read_meta(path: &Path) -> PolicyResult<CheckpointMeta> {
-    let m = read_header_metadata(path)?;
+    meta_of(path, &read_header(path)?)
+}
+
+/// The checked metadata of the checkpoint at `path` whose header is `header`.
+fn meta_of(path: &Path, header: &Header) -> PolicyResult<CheckpointMeta> {
+    let m = header.metadata(path)?;
     let get = |k: &str| {
         m.get(k)
             .ok_or_else(|| bad(path, format!("metadata field `{k}` is missing")))
@@ -128,36 +135,16 @@ pub fn read_meta(path: &Path) -> PolicyResult<CheckpointMeta> {
     })
 }
 
-/// The `__metadata__` of a safetensors file: an 8-byte little-endian header length, then a JSON
-/// header.
-fn read_header_metadata(path: &Path) -> PolicyResult<BTreeMap<String, String>> {
-    let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let not_safetensors = || bad(path, "not a safetensors file (bad header)".to_string());
-    let len: [u8; 8] = bytes
-        .get(..8)
-        .and_then(|b| b.try_into().ok())
-        .ok_or_else(not_safetensors)?;
-    let len = u64::from_le_bytes(len) as usize;
-    let header = bytes
-        .get(8..8usize.saturating_add(len))
-        .ok_or_else(not_safetensors)?;
-    let json: serde_json::Value = serde_json::from_slice(header).map_err(|_| not_safetensors())?;
-    let meta = json
-        .get("__metadata__")
-        .and_then(|m| m.as_object())
-        .ok_or_else(|| bad(path, "no __metadata__: not an aprr checkpoint".to_string()))?;
-    Ok(meta
-        .iter()
-        .filter_map(|(k, v)| v.as_str().map(|s| (k.clone(), s.to_string())))
-        .collect())
+/// A safetensors file read whole: an 8-byte little-endian header length, a JSON header (tensor
+/// name -> dtype, shape, data offsets; `__metadata__`), then the data.
+struct Header {
+    bytes: Vec<u8>,
+    json: serde_json::Map<String, serde_json::Value>,
+    /// Where the data section starts in `bytes`.
+    data_start: usize,
 }
 
-/// Fails naming the first tensor of the safetensors file at `path` that holds a NaN or an
-/// infinity (a diverged training run), so such weights never reach an evaluation.
-fn check_finite_weights(path: &Path) -> PolicyResult<()> {
+fn read_header(path: &Path) -> PolicyResult<Header> {
     let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -167,27 +154,58 @@ fn check_finite_weights(path: &Path) -> PolicyResult<()> {
         .get(..8)
         .and_then(|b| b.try_into().ok())
         .ok_or_else(not_safetensors)?;
-    let start = 8usize.saturating_add(u64::from_le_bytes(len) as usize);
-    let header = bytes.get(8..start).ok_or_else(not_safetensors)?;
-    let json: serde_json::Value = serde_json::from_slice(header).map_err(|_| not_safetensors())?;
-    let tensors = json.as_object().ok_or_else(not_safetensors)?;
-    for (name, t) in tensors.iter().filter(|(k, _)| *k != "__metadata__") {
+    let data_start = 8usize.saturating_add(u64::from_le_bytes(len) as usize);
+    let header = bytes.get(8..data_start).ok_or_else(not_safetensors)?;
+    let json = match serde_json::from_slice(header) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => return Err(not_safetensors()),
+    };
+    Ok(Header {
+        bytes,
+        json,
+        data_start,
+    })
+}
+
+impl Header {
+    /// The string entries of `__metadata__`.
+    fn metadata(&self, path: &Path) -> PolicyResult<BTreeMap<String, String>> {
+        let meta = self
+            .json
+            .get("__metadata__")
+            .and_then(|m| m.as_object())
+            .ok_or_else(|| bad(path, "no __metadata__: not an aprr checkpoint".to_string()))?;
+        Ok(meta
+            .iter()
+            .filter_map(|(k, v)| v.as_str().map(|s| (k.clone(), s.to_string())))
+            .collect())
+    }
+}
+
+/// Fails naming the first F32 tensor that holds a NaN or an infinity (a diverged training run),
+/// so such weights never reach an evaluation.
+fn check_finite_weights(path: &Path, header: &Header) -> PolicyResult<()> {
+    let not_safetensors = || bad(path, "not a safetensors file (bad header)".to_string());
+    let tensors = header.json.iter().filter(|(k, _)| *k != "__metadata__");
+    for (name, t) in tensors {
         if t.get("dtype").and_then(|d| d.as_str()) != Some("F32") {
             continue;
         }
-        let offsets = t
+        let (from, to) = t
             .get("data_offsets")
             .and_then(|o| o.as_array())
             .and_then(|o| Some((o.first()?.as_u64()?, o.get(1)?.as_u64()?)))
             .ok_or_else(not_safetensors)?;
-        let data = bytes
-            .get(start + offsets.0 as usize..start + offsets.1 as usize)
+        let start = header.data_start;
+        let data = header
+            .bytes
+            .get(start + from as usize..start + to as usize)
             .ok_or_else(not_safetensors)?;
-        let bad_value = data
+        let non_finite = data
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
             .find(|v| !v.is_finite());
-        if let Some(v) = bad_value {
+        if let Some(v) = non_finite {
             return Err(bad(
                 path,
                 format!("tensor `{name}` holds {v}: the weights are not finite (a diverged run?)"),

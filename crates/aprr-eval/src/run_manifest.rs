@@ -7,6 +7,8 @@ use crate::evaluation::EvalConfig;
 use aprr_agent::{AgentKind, RuleConfig};
 use aprr_perception::PerceptionMode;
 use aprr_run_dir::{sha256_file, sha256_hex};
+use aprr_sim::APPEARANCE_VERSION;
+use aprr_sim_perception::SIM_DETECTOR_VERSION;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -43,6 +45,14 @@ pub struct RunManifest {
     pub detector_config_sha256: String,
     /// The detector's confidence threshold (`sim-detector`).
     pub threshold: Option<f32>,
+    /// Version of the simulated detector's model (`sim-detector` only; absent in runs written
+    /// before it was recorded, which were version 1).
+    #[serde(default)]
+    pub sim_detector_version: Option<u32>,
+    /// Version of the homes' appearance, which only image detectors see (`onnx` only; absent in
+    /// runs written before it was recorded).
+    #[serde(default)]
+    pub appearance_version: Option<u32>,
     /// The RL checkpoint and its SHA-256 (RL* only).
     pub checkpoint: Option<(String, String)>,
     /// RL*'s action selection.
@@ -113,6 +123,9 @@ impl RunManifest {
             detector_config_sha256: hashed(&detector_config),
             detector_config,
             threshold: sim_detector.then_some(config.perception.sim_detector.threshold),
+            sim_detector_version: sim_detector.then_some(SIM_DETECTOR_VERSION),
+            appearance_version: (config.perception.mode == PerceptionMode::Onnx)
+                .then_some(APPEARANCE_VERSION),
             checkpoint,
             rl_actions: rl.then(|| format!("{:?}", config.rl_actions)),
             onnx_model,

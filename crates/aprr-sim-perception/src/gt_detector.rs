@@ -27,12 +27,12 @@ pub(crate) fn category_of(kind: InstanceKind) -> Option<Category> {
     }
 }
 
-/// Groups the pixels of the vocabulary's instances: one detection per visible instance, in
-/// instance-id order, confidence 1; returns the instance ids in the same order. `slots` is
-/// scratch indexed by instance id.
+/// Groups the pixels of the instances whose category `wanted` accepts: one detection per visible
+/// instance, in instance-id order, with its true category and confidence 1; returns the instance
+/// ids in the same order. `slots` is scratch indexed by instance id.
 pub(crate) fn instance_masks(
     truth: &GroundTruth<'_>,
-    vocabulary: &Vocabulary,
+    wanted: &dyn Fn(Category) -> bool,
     slots: &mut Vec<u32>,
     out: &mut Detections,
 ) -> Vec<InstanceId> {
@@ -49,7 +49,7 @@ pub(crate) fn instance_masks(
         };
         if *slot == UNSEEN {
             *slot = match truth.scene.instance(*id).and_then(|i| category_of(i.kind)) {
-                Some(c) if vocabulary.contains(c) => {
+                Some(c) if wanted(c) => {
                     found.push((
                         *id,
                         Detection {
@@ -84,7 +84,12 @@ impl SimPerception for GtDetector {
         vocabulary: &Vocabulary,
         out: &mut Detections,
     ) -> PerceptionResult<()> {
-        instance_masks(&frame.truth, vocabulary, &mut self.slots, out);
+        instance_masks(
+            &frame.truth,
+            &|c| vocabulary.contains(c),
+            &mut self.slots,
+            out,
+        );
         Ok(())
     }
 }

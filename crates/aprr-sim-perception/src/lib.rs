@@ -14,14 +14,21 @@ mod calibration;
 mod gt_detector;
 mod look_alikes;
 mod perception_factory;
+mod scene_errors;
 mod sim_detector;
 mod sim_detector_config;
 mod sim_perception;
+mod view_field;
 
-pub use calibration::{Bin, Calibration, FRACTION_BINS, PIXEL_BINS, calibrate};
+pub use calibration::{
+    Bin, Calibration, Correlation, DISTANCE_BANDS, FRACTION_BINS, MIN_TARGET_PIXELS, PIXEL_BINS,
+    THRESHOLDS, ThresholdRow, calibrate,
+};
 pub use gt_detector::GtDetector;
 pub use look_alikes::look_alike;
 pub use perception_factory::{PerceptionConfig, make_perception};
-pub use sim_detector::{SimDetector, Source};
+pub use scene_errors::BackgroundSpot;
+pub use sim_detector::{FalsePositive, SIM_DETECTOR_VERSION, SimDetector, Source};
 pub use sim_detector_config::SimDetectorConfig;
 pub use sim_perception::{ImageDetector, SimFrame, SimPerception};
+pub use view_field::{Lattice, View, field as view_field};

@@ -1,9 +1,10 @@
-//! The simulated detector's statistics over many seeded samples: recall rises with visible
-//! pixels, confidence with visible fraction, a better viewpoint raises confidence, the false
-//! positive rate matches its config, and the same seed gives the same detections.
+//! The simulated detector's statistics over many seeded samples of `train` homes: recall rises
+//! with visible pixels, confidence with visible fraction, a better viewpoint raises confidence,
+//! the transient false-positive rate matches its config, and the same seed gives the same
+//! detections.
 
 use aprr_perception::{Detections, Vocabulary};
-use aprr_sim::{Env, HomeLibrary, SimConfig, val_episodes};
+use aprr_sim::{Env, HomeLibrary, SimConfig, train_episode};
 use aprr_sim_perception::{
     Calibration, SimDetector, SimDetectorConfig, SimFrame, SimPerception, calibrate,
 };
@@ -14,7 +15,9 @@ fn library() -> &'static (Arc<HomeLibrary>, Vec<aprr_sim::Episode>) {
     static L: OnceLock<(Arc<HomeLibrary>, Vec<aprr_sim::Episode>)> = OnceLock::new();
     L.get_or_init(|| {
         let lib = Arc::new(HomeLibrary::new(SimConfig::default()));
-        let eps = val_episodes(&lib).unwrap();
+        let eps = (0..120)
+            .map(|k| train_episode(&lib, 0, k).unwrap())
+            .collect();
         (lib, eps)
     })
 }
@@ -77,17 +80,22 @@ fn the_best_viewpoint_raises_confidence() {
 }
 
 #[test]
-fn false_positive_rate_matches_the_config() {
+fn transient_false_positive_rate_matches_the_config() {
+    // Look-alikes and background spots off: every false positive is transient, and at
+    // threshold 0.5 their rate is the configured one.
     for rate in [0.0, 0.5] {
         let config = SimDetectorConfig {
             false_positives_per_frame: rate,
+            confusion_rate: 0.0,
+            background_spots_per_receptacle: 0.0,
             ..Default::default()
         };
         let c = curves(&config);
+        let at_half = c.thresholds.iter().find(|r| r.threshold == 0.5).unwrap();
         assert!(
-            (c.false_positives_per_frame - rate).abs() < 0.1,
+            (at_half.false_positives_per_frame - rate).abs() < 0.1,
             "configured {rate}, measured {}",
-            c.false_positives_per_frame
+            at_half.false_positives_per_frame
         );
     }
 }

@@ -10,12 +10,14 @@ use crate::error::{SimError, SimResult};
 use crate::floor_plan::{FloorPlan, generate_floor_plan};
 use crate::furniture::{Facing, Placement, ReceptacleModel, build_receptacle, sample_dims};
 use crate::home::{GENERATOR_VERSION, Home, PlacedObject, Receptacle};
+use crate::materials::paint_materials;
 use crate::nav_grid::NavGrid;
 use crate::object_catalog::{OBJECT_CATALOG, ObjectShape, ObjectSpec};
 use crate::palette::{WALL_COLOR, object_color, receptacle_color, scaled};
 use crate::room::{Room, RoomKind};
 use crate::scene::{Instance, InstanceKind, Scene};
 use crate::shape::{Cuboid, Cylinder, Rect, Shape};
+use crate::splitmix64::splitmix64;
 use crate::viewpoints::compute_viewpoints;
 use aprr_types::{HomeIndex, ObjectCategory, ReceptacleCategory, Split};
 use glam::{Vec2, Vec3};
@@ -48,13 +50,6 @@ pub fn home_seed(split: Split, index: u32, attempt: u32) -> u64 {
         Split::Val => 0x7661_6c00_0000_0000u64,
     };
     splitmix64(tag ^ ((GENERATOR_VERSION as u64) << 40) ^ ((index as u64) << 8) ^ attempt as u64)
-}
-
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 /// Generates home `index` of `split`.
@@ -99,6 +94,9 @@ pub fn try_generate(split: Split, index: u32, seed: u64, config: &SimConfig) -> 
         );
     }
     let objects = place_objects(&mut scene, &receptacles, &plan.rooms, &mut rng);
+    // After the last draw of the layout's stream: appearance is hashed, not drawn.
+    paint_materials(&mut scene, seed);
+    scene.seed = seed;
     let nav = NavGrid::build(
         &scene,
         &[plan.footprint],

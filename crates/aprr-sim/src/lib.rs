@@ -22,6 +22,7 @@ mod furniture;
 mod home;
 mod home_generator;
 mod home_library;
+mod materials;
 mod nav_grid;
 mod object_catalog;
 mod palette;
@@ -29,6 +30,7 @@ mod renderer;
 mod room;
 mod scene;
 mod shape;
+mod splitmix64;
 mod topdown;
 mod viewpoints;
 
@@ -58,10 +60,15 @@ pub use home_generator::{
     generate_home, home_seed, homes_in_split, object_categories_used, try_generate,
 };
 pub use home_library::HomeLibrary;
+pub use materials::{
+    APPEARANCE_VERSION, Material, material_of, object_materials, paint_materials,
+    receptacle_materials,
+};
 pub use nav_grid::NavGrid;
 pub use object_catalog::{OBJECT_CATALOG, ObjectShape, ObjectSpec};
 pub use renderer::{Coverage, Renderer};
 pub use room::{Door, Room, RoomKind};
 pub use scene::{Instance, InstanceKind, Scene, Solid};
 pub use shape::{Cuboid, Cylinder, Rect, Shape};
+pub use splitmix64::splitmix64;
 pub use topdown::TopDown;

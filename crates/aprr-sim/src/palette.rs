@@ -1,5 +1,6 @@
-//! Base colours: one per category, so that colour carries semantics as in a real home's mix of
-//! materials, varied per instance by the renderer's texture and a brightness jitter.
+//! Category colours of appearance version 1. Generated homes still draw their brightness jitter
+//! from the layout's stream (so the stream, and every layout, is unchanged) and are then painted
+//! with per-instance materials (`materials.rs`); only the walls keep [`WALL_COLOR`].
 
 use aprr_types::{ObjectCategory, ReceptacleCategory};
 

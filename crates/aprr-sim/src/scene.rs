@@ -45,6 +45,9 @@ pub struct Scene {
     pub solids: Vec<Solid>,
     /// Instance table indexed by `InstanceId.0`.
     pub instances: Vec<Instance>,
+    /// The scene's identity: the seed of the home it belongs to (0 for hand-made scenes); seeds
+    /// its appearance and the simulated detector's persistent per-instance errors.
+    pub seed: u64,
 }
 
 impl Default for Scene {
@@ -72,6 +75,7 @@ impl Scene {
         Self {
             solids: Vec::new(),
             instances: vec![none, floor],
+            seed: 0,
         }
     }
 

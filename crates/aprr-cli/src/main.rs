@@ -1,10 +1,12 @@
-//! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench).
+//! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench,
+//! calibrate-detector, collect).
 
 mod alloc_counter;
 mod bench_map;
 mod bench_train;
 mod cmd_bench;
 mod cmd_calibrate;
+mod cmd_collect;
 mod cmd_curve;
 mod cmd_episodes;
 mod cmd_eval;
@@ -45,8 +47,10 @@ enum Command {
     Table(cmd_table::Args),
     /// Speed benchmarks.
     Bench(cmd_bench::Args),
-    /// Recall and confidence curves of the simulated detector.
+    /// Precision, recall and false positives of the simulated detector against its threshold.
     CalibrateDetector(cmd_calibrate::Args),
+    /// Detector training frames with instance labels (YOLO-seg or COCO) from train homes.
+    Collect(cmd_collect::Args),
     /// Train a policy with PPO (RL*: configs/rl_star.toml).
     Train(cmd_train::Args),
     /// Redraw a training run's learning curves from its metrics.jsonl.
@@ -72,6 +76,7 @@ fn main() -> Result<()> {
         Command::Table(a) => cmd_table::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
+        Command::Collect(a) => cmd_collect::run(a),
         Command::Train(a) => cmd_train::run(a),
         Command::Curve(a) => cmd_curve::run(a),
     }

@@ -237,3 +237,19 @@ fn unknown_rl_action_selection() {
         "{text}"
     );
 }
+
+#[test]
+fn collect_refuses_val_homes_and_bad_values() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-collect-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, text) = aprr(&["collect", "--split", "val", "--frames", "2", "--out", out]);
+    assert!(!ok && text.contains("train homes only"), "{text}");
+    let (ok, text) = aprr(&["collect", "--every", "0", "--frames", "2", "--out", out]);
+    assert!(!ok && text.contains("every is 0"), "{text}");
+    let (ok, text) = aprr(&["collect", "--format", "voc", "--out", out]);
+    assert!(
+        !ok && text.contains("[possible values: yolo-seg, coco]"),
+        "{text}"
+    );
+    assert!(!dir.join("images").exists());
+}

@@ -198,6 +198,7 @@ fn thread_counts_are_capped_and_help_lists_every_verb() {
         "table",
         "train",
         "calibrate-detector",
+        "collect",
         "curve",
         "bench",
     ] {

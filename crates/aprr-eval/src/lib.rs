@@ -18,6 +18,6 @@ pub use evaluation::{EvalConfig, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
-pub use run_episode::{Trajectory, run_episode};
+pub use run_episode::{Trajectory, run_episode, run_episode_observed};
 pub use run_manifest::{RUN_MANIFEST_VERSION, RunManifest};
 pub use viz::save_rgb;

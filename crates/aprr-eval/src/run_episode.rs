@@ -33,6 +33,21 @@ pub fn run_episode(
     episode: &Episode,
     keep_frames: usize,
 ) -> EvalResult<(EpisodeResult, Trajectory)> {
+    run_episode_observed(env, detector, agent, episode, keep_frames, &mut |_, _| {
+        Ok(())
+    })
+}
+
+/// [`run_episode`], calling `observe(env, step)` on every frame the agent is about to act on
+/// (step 0 is the frame after the reset); an error from it ends the episode with that error.
+pub fn run_episode_observed(
+    env: &mut Env,
+    detector: &mut dyn SimPerception,
+    agent: &mut dyn Agent,
+    episode: &Episode,
+    keep_frames: usize,
+    observe: &mut dyn FnMut(&Env, u32) -> EvalResult<()>,
+) -> EvalResult<(EpisodeResult, Trajectory)> {
     let t0 = Instant::now();
     env.reset(episode)?;
     let start = glam::Vec2::new(episode.start.x, episode.start.y);
@@ -49,7 +64,10 @@ pub fn run_episode(
     };
     let mut path = 0.0f32;
     let mut first_stoppable_step = None;
+    let mut step = 0u32;
     let last = loop {
+        observe(env, step)?;
+        step += 1;
         let action = {
             let obs = env.observation().expect("reset sets an observation");
             let frame = SimFrame::of(env).expect("reset sets an observation");

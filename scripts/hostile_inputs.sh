@@ -104,6 +104,10 @@ mk loop_a.toml 'base = "loop_b.toml"\n'; mk loop_b.toml 'base = "loop_a.toml"\n'
 row "a config whose base chain loops" "error:chain of \`base\` files loops" $B train --config loop_a.toml --out t5
 mk nobase.toml 'base = "missing.toml"\n'
 row "a config whose base is missing" "error:missing.toml" $B train --config nobase.toml --out t6
+mk bins.toml 'view_azimuth_bins = 0\n'
+row "sim-detector view_azimuth_bins = 0" "error:view_azimuth_bins: is 0" $B $EVAL --episodes 1 --perception sim-detector --detector-config bins.toml --out x10
+mk oldfield.toml 'confidence_noise = 0.1\n'
+row "a version-1 detector field (confidence_noise)" "error:confidence_noise" $B calibrate-detector --frames 2 --detector-config oldfield.toml
 # 4. Precedence and defaults.
 mk sim100.toml '[episode]\nmax_steps = 100\n'
 row "eval --config with max_steps = 100" ok:'grep -q "\"max_steps\": 100" p/run.json' $B eval --agent rule --threads 1 --episodes 1 --config sim100.toml --out p
@@ -123,7 +127,11 @@ row "an episode file with a duplicate id" "error:dup.jsonl:5:" $B episodes --fil
 row "an episode file with home 12 of val" "error:home 12 is out of range" $B episodes --file far.jsonl
 (cd "$W" && sed -E '2s/"start":\[[^,]+,[^,]+,/"start":[-50,-50,/' ep3.jsonl > off.jsonl)
 row "an episode file with a start off the grid" "error:not on the navigable grid" $B eval --agent rule --episodes-file off.jsonl --out f2
-# 7. Small ones.
+# 7. Detector data collection.
+row "collect from val homes" "error:train homes only" $B collect --split val --frames 2 --out c1
+row "collect --every 0" "error:every is 0" $B collect --every 0 --frames 2 --out c2
+row "collect 3 frames (YOLO-seg)" ok:'[ $(ls c3/labels/train | wc -l) = 3 ] && [ -f c3/data.yaml ]' $B collect --frames 3 --threads 1 --out c3
+# 8. Small ones.
 row "--perception onnx without the feature" "error:--features onnx" $B eval --agent rule --perception onnx --episodes 1 --out n
 row "top-level --help" ok:'true' $B --help
 row "unknown agent" "error:possible values: fbe, rule, rl" $B eval --agent magic --out u

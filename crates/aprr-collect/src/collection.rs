@@ -118,7 +118,7 @@ pub fn episode_frames(
     let (mut labeller, mut seen) = (GtDetector::new(), Detections::default());
     let mut frames = Vec::new();
     let mut observe = |env: &Env, step: u32| {
-        if step % config.every != 0 {
+        if !step.is_multiple_of(config.every) {
             return Ok(());
         }
         let frame = SimFrame::of(env).expect("observed frames exist");

@@ -12,6 +12,10 @@ use std::collections::HashMap;
 /// [c, c+1] x [r, r+1]).
 pub type Ring = Vec<[f32; 2]>;
 
+/// A lattice point (pixel corner) and a directed edge between two.
+type Corner = (i32, i32);
+type Edge = (Corner, Corner);
+
 /// The boundary rings (outer outlines and holes) of a mask given as pixel indices `r * width + c`.
 pub fn mask_rings(mask: &[u32], width: usize) -> Vec<Ring> {
     let inside: std::collections::HashSet<(i32, i32)> = mask
@@ -19,7 +23,7 @@ pub fn mask_rings(mask: &[u32], width: usize) -> Vec<Ring> {
         .map(|&p| ((p as usize % width) as i32, (p as usize / width) as i32))
         .collect();
     let edges = boundary_edges(&inside);
-    let mut out_of: HashMap<(i32, i32), Vec<usize>> = HashMap::new();
+    let mut out_of: HashMap<Corner, Vec<usize>> = HashMap::new();
     for (i, e) in edges.iter().enumerate() {
         out_of.entry(e.0).or_default().push(i);
     }
@@ -41,7 +45,7 @@ pub fn mask_rings(mask: &[u32], width: usize) -> Vec<Ring> {
 
 /// Directed pixel edges with the interior on a fixed side: per pixel, the sides that border a
 /// pixel outside the mask, in the order top, left, bottom, right.
-fn boundary_edges(inside: &std::collections::HashSet<(i32, i32)>) -> Vec<((i32, i32), (i32, i32))> {
+fn boundary_edges(inside: &std::collections::HashSet<Corner>) -> Vec<Edge> {
     let mut pixels: Vec<&(i32, i32)> = inside.iter().collect();
     pixels.sort_by_key(|&&(x, y)| (y, x));
     let mut edges = Vec::new();
@@ -67,10 +71,10 @@ fn boundary_edges(inside: &std::collections::HashSet<(i32, i32)>) -> Vec<((i32, 
 /// the sharper turn, which keeps diagonal neighbours in separate rings (4-connectivity).
 fn follow(
     start: usize,
-    edges: &[((i32, i32), (i32, i32))],
-    out_of: &HashMap<(i32, i32), Vec<usize>>,
+    edges: &[Edge],
+    out_of: &HashMap<Corner, Vec<usize>>,
     used: &mut [bool],
-) -> Vec<(i32, i32)> {
+) -> Vec<Corner> {
     let mut ring = Vec::new();
     let mut e = start;
     loop {
@@ -92,7 +96,7 @@ fn follow(
 }
 
 /// Drops vertices that lie on a straight run.
-fn simplify(ring: &[(i32, i32)]) -> Ring {
+fn simplify(ring: &[Corner]) -> Ring {
     let n = ring.len();
     (0..n)
         .filter(|&i| {

@@ -56,7 +56,10 @@ fn extent(rings: &[Ring]) -> [f32; 4] {
     ]
 }
 
-fn check(frame: &CollectedFrame, labelled: &[(usize, Vec<Ring>, Option<[f32; 4]>)]) {
+/// A label as read back: class, rings, and COCO's `[x, y, w, h]` box when the format has one.
+type ReadLabel = (usize, Vec<Ring>, Option<[f32; 4]>);
+
+fn check(frame: &CollectedFrame, labelled: &[ReadLabel]) {
     let (w, h) = (frame.rgb.width, frame.rgb.height);
     assert_eq!(
         labelled.len(),

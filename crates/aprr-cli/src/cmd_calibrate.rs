@@ -1,5 +1,6 @@
 //! `aprr calibrate-detector`: the simulated detector's curves.
 
+use crate::calibration_plot::CalibrationPlot;
 use crate::cmd_episodes::{load_config, split_episodes};
 use anyhow::Result;
 use aprr_sim::HomeLibrary;
@@ -31,6 +32,9 @@ pub struct Args {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
+    /// Also draw the curves against the threshold (PNG or SVG, by the extension).
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -42,6 +46,20 @@ pub fn run(a: Args) -> Result<()> {
     let library = HomeLibrary::new(load_config(&a.config)?);
     let episodes = split_episodes(&library, a.split, 400, a.seed)?;
     let c = calibrate(&library, &episodes, &detector, a.frames, a.seed)?;
+    if let Some(path) = &a.plot {
+        let title = format!(
+            "sim-detector v{SIM_DETECTOR_VERSION}: {} samples of {} homes",
+            c.frames,
+            a.split.name()
+        );
+        aprr_plot::write_figure(
+            path,
+            &CalibrationPlot {
+                calibration: &c,
+                title,
+            },
+        )?;
+    }
     if a.json {
         println!("{}", serde_json::to_string(&c)?);
         return Ok(());

@@ -253,3 +253,32 @@ fn collect_refuses_val_homes_and_bad_values() {
     );
     assert!(!dir.join("images").exists());
 }
+
+#[test]
+fn calibrate_detector_json_lists_thresholds_and_draws_the_plot() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-calib-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plot = dir.join("calibration.png");
+    let (ok, text) = aprr(&[
+        "calibrate-detector",
+        "--frames",
+        "20",
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    let line = text.lines().find(|l| l.starts_with('{')).unwrap();
+    let c: serde_json::Value = serde_json::from_str(line).unwrap();
+    let rows = c["thresholds"].as_array().unwrap();
+    assert_eq!(rows.len(), 9);
+    for (k, row) in rows.iter().enumerate() {
+        let t = row["threshold"].as_f64().unwrap();
+        assert!((t - 0.1 * (k + 1) as f64).abs() < 1e-6, "{row}");
+        for key in ["precision", "recall", "false_positives_per_frame"] {
+            assert!(row[key].is_number(), "{key}: {row}");
+        }
+    }
+    assert!(std::fs::metadata(&plot).unwrap().len() > 10_000);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,15 +1,12 @@
 //! The learning curve: success rate and mean return (over the last 100 episodes) against
-//! environment steps, two panels, as SVG or PNG (by the file's extension); for a STOP-head run
-//! (whose policy never STOPs) the head's held-out precision and recall instead. The text is set
-//! (and, for the SVG, measured) in the DejaVu Sans Mono font shipped in `assets/`: no system
-//! fonts are needed.
+//! environment steps, two panels, as SVG or PNG (by the file's extension, `aprr-plot`); for a
+//! STOP-head run (whose policy never STOPs) the head's held-out precision and recall instead.
 
 use crate::error::{TrainError, TrainResult};
 use crate::update_metrics::UpdateMetrics;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ExtendedColorType, ImageEncoder};
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use aprr_plot::plotters::coord::Shift;
+use aprr_plot::plotters::prelude::*;
+use aprr_plot::{FONT, Figure, write_figure};
 use std::path::Path;
 
 /// One curve: the value of a metric (NaN: none at that update).
@@ -21,8 +18,20 @@ const STOP_WINDOW: usize = 10;
 /// Picture size (pixels).
 const SIZE: (u32, u32) = (900, 620);
 
-/// The font family the curves' text uses.
-const FONT: &str = "sans-serif";
+/// A run's learning curves.
+struct LearningCurve<'a> {
+    title: &'a str,
+    metrics: &'a [UpdateMetrics],
+}
+
+impl Figure for LearningCurve<'_> {
+    fn size(&self) -> (u32, u32) {
+        SIZE
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self.title, self.metrics)
+    }
+}
 
 /// Draws `metrics` to `path`: a PNG when it ends in `.png`, else an SVG.
 pub fn write_learning_curve(
@@ -30,35 +39,10 @@ pub fn write_learning_curve(
     title: &str,
     metrics: &[UpdateMetrics],
 ) -> TrainResult<()> {
-    let err = |message: String| TrainError::Io {
-        path: path.display().to_string(),
-        message,
-    };
-    register_font();
-    if path.extension().is_some_and(|e| e == "png") {
-        let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-        draw(
-            BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(),
-            title,
-            metrics,
-        )
-        .map_err(err)?;
-        let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
-        let png = PngEncoder::new_with_quality(
-            std::io::BufWriter::new(file),
-            CompressionType::Best,
-            FilterType::Adaptive,
-        );
-        png.write_image(&rgb, SIZE.0, SIZE.1, ExtendedColorType::Rgb8)
-            .map_err(|e| err(e.to_string()))
-    } else {
-        draw(
-            SVGBackend::new(path, SIZE).into_drawing_area(),
-            title,
-            metrics,
-        )
-        .map_err(err)
-    }
+    write_figure(path, &LearningCurve { title, metrics }).map_err(|e| TrainError::Io {
+        path: e.path,
+        message: e.message,
+    })
 }
 
 /// Writes `learning_curve.svg` and `learning_curve.png` of `metrics` in the run directory
@@ -72,16 +56,6 @@ pub fn write_learning_curves(
         write_learning_curve(&out.join(file), title, metrics)?;
     }
     Ok(())
-}
-
-/// Makes the shipped font the backends' [`FONT`] (once per process).
-fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let bytes = include_bytes!("../assets/DejaVuSansMono.ttf");
-        // The font is a valid TrueType file, checked by the PNG test.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, bytes);
-    });
 }
 
 /// The two panels of `metrics` on `root`.

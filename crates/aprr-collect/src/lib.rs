@@ -15,4 +15,4 @@ pub use collection::{CollectConfig, CollectSummary, CollectedFrame, collect, epi
 pub use error::{CollectError, CollectResult};
 pub use label::{Label, class_names, class_of};
 pub use label_format::{LabelFormat, coco_annotations, yolo_seg_lines};
-pub use polygon::{Ring, iou, joined, mask_rings, rasterise};
+pub use polygon::{Ring, joined, mask_rings, rasterise};

@@ -107,21 +107,31 @@ fn simplify(ring: &[Corner]) -> Ring {
         .collect()
 }
 
-/// One ring that covers all `rings` (for formats with one polygon per instance): the rings are
-/// joined by zero-width bridges from the first vertex of each to the first of the next, which the
-/// even-odd rule cancels (ultralytics' way of merging segments).
+/// One ring that covers all `rings` (for formats with one polygon per instance): each ring is
+/// entered at its vertex nearest the previous ring's entry and the rings are joined by
+/// zero-width bridges between entries, which the even-odd rule cancels (ultralytics' way of
+/// merging segments). A rasteriser that also paints polygon edges may add a line of pixels along
+/// a bridge; nearest entries keep the bridges short.
 pub fn joined(rings: &[Ring]) -> Ring {
     if rings.len() == 1 {
         return rings[0].clone();
     }
+    let mut entries: Vec<[f32; 2]> = Vec::new();
     let mut out: Ring = Vec::new();
     for r in rings {
-        out.extend_from_slice(r);
-        out.push(r[0]);
+        let start = entries.last().map_or(0, |&[px, py]| {
+            (0..r.len())
+                .min_by(|&i, &j| {
+                    let d = |k: usize| (r[k][0] - px).powi(2) + (r[k][1] - py).powi(2);
+                    d(i).total_cmp(&d(j))
+                })
+                .unwrap_or(0)
+        });
+        out.extend(r[start..].iter().chain(&r[..start]));
+        out.push(r[start]);
+        entries.push(r[start]);
     }
-    for r in rings.iter().rev().skip(1) {
-        out.push(r[0]);
-    }
+    out.extend(entries.iter().rev().skip(1));
     out
 }
 
@@ -130,7 +140,13 @@ fn inside_ring(ring: &[[f32; 2]], x: f32, y: f32) -> bool {
     let n = ring.len();
     let mut inside = false;
     for i in 0..n {
+        // Endpoints in a fixed order, so that a bridge walked both ways crosses at the same x.
         let (a, b) = (ring[i], ring[(i + 1) % n]);
+        let (a, b) = if (a[1], a[0]) <= (b[1], b[0]) {
+            (a, b)
+        } else {
+            (b, a)
+        };
         if (a[1] > y) != (b[1] > y) {
             let t = (y - a[1]) / (b[1] - a[1]);
             if x < a[0] + t * (b[0] - a[0]) {
@@ -154,18 +170,6 @@ pub fn rasterise(rings: &[Ring], width: usize, height: usize) -> Vec<u32> {
         }
     }
     out
-}
-
-/// Intersection over union of two pixel sets.
-pub fn iou(a: &[u32], b: &[u32]) -> f32 {
-    let sa: std::collections::HashSet<u32> = a.iter().copied().collect();
-    let inter = b.iter().filter(|p| sa.contains(p)).count();
-    let union = sa.len() + b.len() - inter;
-    if union == 0 {
-        1.0
-    } else {
-        inter as f32 / union as f32
-    }
 }
 
 #[cfg(test)]

@@ -4,9 +4,10 @@
 
 use aprr_agent::AgentKind;
 use aprr_collect::{
-    CollectConfig, CollectedFrame, LabelFormat, Ring, class_names, collect, episode_frames, iou,
+    CollectConfig, CollectedFrame, LabelFormat, Ring, class_names, collect, episode_frames,
     rasterise,
 };
+use aprr_perception::mask_iou;
 use aprr_sim::{HomeLibrary, SimConfig};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -72,7 +73,7 @@ fn check(frame: &CollectedFrame, labelled: &[ReadLabel]) {
     for (label, (class, rings, bbox)) in frame.labels.iter().zip(labelled) {
         assert_eq!(label.class, *class);
         let back = rasterise(rings, w, h);
-        let score = iou(&label.mask, &back);
+        let score = mask_iou(&label.mask, &back);
         // The issue asks for IoU > 0.9; tracing along pixel edges makes it exact.
         assert!(score == 1.0, "class {} iou {score}", class_names()[*class]);
         let [x0, y0, x1, y1] = label.bbox.map(|v| v as f32);

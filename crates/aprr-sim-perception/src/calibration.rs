@@ -12,11 +12,11 @@
 //! threshold t exactly when its confidence is at least t, and transient false positives at
 //! threshold 0 thinned to t have their law at t, so one pass measures all thresholds.
 
+use crate::pose_viewer::PoseViewer;
 use crate::sim_detector::SimDetector;
 use crate::sim_detector_config::SimDetectorConfig;
-use crate::sim_perception::{SimFrame, SimPerception};
-use aprr_perception::{Category, Detections, PerceptionError, PerceptionResult, Vocabulary};
-use aprr_sim::{Camera, Episode, EpisodeGeometry, Frame, GroundTruth, Home, HomeLibrary, Renderer};
+use aprr_perception::{Category, PerceptionError, PerceptionResult, Vocabulary};
+use aprr_sim::{Episode, EpisodeGeometry, Home, HomeLibrary};
 use aprr_types::{InstanceId, Pose2};
 use glam::Vec2;
 use rand::{Rng, SeedableRng};
@@ -281,12 +281,10 @@ fn pearson(pairs: &[(f32, f32)]) -> f32 {
     }
 }
 
-/// A renderer and detector pair that looks at the home from arbitrary poses.
+/// A viewer and the detector it runs.
 struct Viewer {
-    renderer: Renderer,
-    frame: Frame,
+    view: PoseViewer,
     detector: SimDetector,
-    out: Detections,
 }
 
 impl Viewer {
@@ -298,20 +296,9 @@ impl Viewer {
         pose: Pose2,
         vocab: &Vocabulary,
     ) -> PerceptionResult<()> {
-        let camera = Camera::from_agent(camera_config, pose);
-        self.renderer.render(&home.scene, &camera, &mut self.frame);
-        let truth = GroundTruth {
-            instances: &self.frame.instances,
-            scene: &home.scene,
-            candidates: &[],
-            camera,
-        };
-        let frame = SimFrame {
-            rgb: &self.frame.rgb,
-            depth: &self.frame.depth,
-            truth,
-        };
-        self.detector.detect(&frame, vocab, &mut self.out)
+        self.view
+            .look(home, camera_config, pose, &mut self.detector, vocab)
+            .map(|_| ())
     }
 
     /// The record of `id` in the last frame: (confidence, error, taken for what it is).
@@ -480,10 +467,8 @@ pub fn calibrate(
     all_thresholds.threshold = 0.0;
     let mut run = Run {
         viewer: Viewer {
-            renderer: Renderer::new(),
-            frame: Frame::default(),
+            view: PoseViewer::new(),
             detector: SimDetector::new(all_thresholds, seed)?,
-            out: Detections::default(),
         },
         rng: ChaCha8Rng::seed_from_u64(seed),
         sweep: Sweep::new(),

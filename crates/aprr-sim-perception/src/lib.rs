@@ -14,6 +14,7 @@ mod calibration;
 mod gt_detector;
 mod look_alikes;
 mod perception_factory;
+mod pose_viewer;
 mod scene_errors;
 mod sim_detector;
 mod sim_detector_config;
@@ -27,6 +28,7 @@ pub use calibration::{
 pub use gt_detector::GtDetector;
 pub use look_alikes::look_alike;
 pub use perception_factory::{PerceptionConfig, make_perception};
+pub use pose_viewer::PoseViewer;
 pub use scene_errors::BackgroundSpot;
 pub use sim_detector::{FalsePositive, SIM_DETECTOR_VERSION, SimDetector, Source};
 pub use sim_detector_config::SimDetectorConfig;

@@ -5,9 +5,9 @@
 //! not between far-apart ones.
 
 use aprr_perception::{Category, Detections, Vocabulary};
-use aprr_sim::{Camera, Frame, GroundTruth, Home, HomeLibrary, Renderer, SimConfig, train_episode};
+use aprr_sim::{Home, HomeLibrary, SimConfig, train_episode};
 use aprr_sim_perception::{
-    SimDetector, SimDetectorConfig, SimFrame, SimPerception, calibrate, look_alike,
+    PoseViewer, SimDetector, SimDetectorConfig, SimPerception, calibrate, look_alike,
 };
 use aprr_types::{Goal, InstanceId, Pose2, ReceptacleCategory, Split};
 use std::sync::{Arc, OnceLock};
@@ -17,37 +17,27 @@ fn library() -> &'static Arc<HomeLibrary> {
     L.get_or_init(|| Arc::new(HomeLibrary::new(SimConfig::default())))
 }
 
-/// Renders `pose` in `home` and runs `detector` on it.
+/// Renders `pose` in `home` and runs `detector` on it; `out` is the last look's detections.
 struct Looker {
-    renderer: Renderer,
-    frame: Frame,
+    view: PoseViewer,
     out: Detections,
 }
 
 impl Looker {
     fn new() -> Self {
         Self {
-            renderer: Renderer::new(),
-            frame: Frame::default(),
+            view: PoseViewer::new(),
             out: Detections::default(),
         }
     }
 
     fn look(&mut self, home: &Home, pose: Pose2, det: &mut SimDetector, vocab: &Vocabulary) {
-        let camera = Camera::from_agent(&library().config().camera, pose);
-        self.renderer.render(&home.scene, &camera, &mut self.frame);
-        let truth = GroundTruth {
-            instances: &self.frame.instances,
-            scene: &home.scene,
-            candidates: &[],
-            camera,
-        };
-        let frame = SimFrame {
-            rgb: &self.frame.rgb,
-            depth: &self.frame.depth,
-            truth,
-        };
-        det.detect(&frame, vocab, &mut self.out).unwrap();
+        let camera = &library().config().camera;
+        self.out = self
+            .view
+            .look(home, camera, pose, det, vocab)
+            .unwrap()
+            .clone();
     }
 }
 

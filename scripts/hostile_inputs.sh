@@ -105,7 +105,7 @@ row "a config whose base chain loops" "error:chain of \`base\` files loops" $B t
 mk nobase.toml 'base = "missing.toml"\n'
 row "a config whose base is missing" "error:missing.toml" $B train --config nobase.toml --out t6
 mk bins.toml 'view_azimuth_bins = 0\n'
-row "sim-detector view_azimuth_bins = 0" "error:view_azimuth_bins: is 0" $B $EVAL --episodes 1 --perception sim-detector --detector-config bins.toml --out x10
+row "sim-detector view_azimuth_bins = 0" "error:view_azimuth_bins\`: is 0" $B $EVAL --episodes 1 --perception sim-detector --detector-config bins.toml --out x10
 mk oldfield.toml 'confidence_noise = 0.1\n'
 row "a version-1 detector field (confidence_noise)" "error:confidence_noise" $B calibrate-detector --frames 2 --detector-config oldfield.toml
 # 4. Precedence and defaults.

@@ -162,6 +162,28 @@ impl RunManifest {
     }
 }
 
+/// `v` as JSON text with every number that is exactly an f32 written as that f32.
+fn as_f32_text(v: &Value) -> String {
+    match v {
+        Value::Number(n) => match n.as_f64() {
+            Some(x) if n.is_f64() && (x as f32) as f64 == x => format!("{}", x as f32),
+            _ => n.to_string(),
+        },
+        Value::Array(a) => {
+            let items: Vec<String> = a.iter().map(as_f32_text).collect();
+            format!("[{}]", items.join(","))
+        }
+        Value::Object(o) => {
+            let items: Vec<String> = o
+                .iter()
+                .map(|(k, x)| format!("{}:{}", Value::String(k.clone()), as_f32_text(x)))
+                .collect();
+            format!("{{{}}}", items.join(","))
+        }
+        other => other.to_string(),
+    }
+}
+
 /// The dotted paths of the leaves where two JSON objects differ.
 fn differing_leaves(
     a: &serde_json::Map<String, Value>,
@@ -187,11 +209,39 @@ fn differing_leaves(
     out
 }
 
+/// `v` for a message: numbers that are f32 values (configs hold f32) in their shortest f32 form
+/// (0.3, not 0.30000001192092896), cut at 60 characters.
 fn short(v: &Value) -> String {
-    let s = v.to_string();
+    let s = as_f32_text(v);
     if s.chars().count() > 60 {
         format!("{}...", s.chars().take(57).collect::<String>())
     } else {
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_show_f32_config_values_in_their_short_form() {
+        let v = serde_json::json!({"a": 0.3f32, "b": [1, 2.5f32, 0.1f64], "c": "x"});
+        assert_eq!(short(&v), r#"{"a":0.3,"b":[1,2.5,0.1],"c":"x"}"#);
+    }
+
+    #[test]
+    fn configs_read_back_from_json_compare_equal() {
+        // serde_json's default float parsing is not exact (0.12f32 came back one ulp off, and a
+        // resume was refused); the workspace enables `float_roundtrip`.
+        let v = json(&aprr_sim_perception::SimDetectorConfig::default());
+        let back: Value = serde_json::from_str(&v.to_string()).unwrap();
+        assert_eq!(v, back);
+    }
+
+    #[test]
+    fn long_values_are_cut() {
+        let long = serde_json::json!({"k": "y".repeat(80)});
+        assert!(short(&long).ends_with("...") && short(&long).chars().count() == 60);
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::cmd_episodes::{load_config, split_episodes};
 use anyhow::{Context, Result};
-use aprr_agent::{AgentKind, RuleConfig};
+use aprr_agent::{AgentKind, GreedyConfig, LastMileConfig, LastMileKind, RuleConfig};
 use aprr_eval::{EvalConfig, PerceptionConfig, evaluate, markdown_table};
 use aprr_perception::PerceptionMode;
 use aprr_sim::HomeLibrary;
@@ -80,6 +80,13 @@ pub struct Args {
     /// Input side of the ONNX model (pixels).
     #[arg(long, default_value_t = 640)]
     onnx_size: usize,
+    /// The last mile after the exploration agent's STOP: none (the episode ends there),
+    /// greedy-confidence (ours, non-learned) or learned (the paper's policy).
+    #[arg(long, value_enum, default_value_t = LastMileKind::None)]
+    last_mile: LastMileKind,
+    /// Turn angle in the last mile, degrees (alpha: 15, the paper's best; 30 in its ablation).
+    #[arg(long)]
+    last_mile_turn_deg: Option<f32>,
 }
 
 /// Train episodes are sampled up front; more than this is refused rather than left to hang.
@@ -136,7 +143,15 @@ pub fn run(a: Args) -> Result<()> {
         (Some(m), Some(c)) => Some((m, c, a.onnx_size)),
         _ => None,
     };
+    let mut last_mile_config = LastMileConfig::default();
+    if let Some(t) = a.last_mile_turn_deg {
+        last_mile_config.turn_deg = t;
+    }
+    last_mile_config.validate()?;
     let config = EvalConfig {
+        last_mile: a.last_mile,
+        last_mile_config,
+        greedy: GreedyConfig::default(),
         agent,
         rule: match &a.agent_config {
             Some(p) => RuleConfig::from_toml_file(p)?,

@@ -282,3 +282,41 @@ fn calibrate_detector_json_lists_thresholds_and_draws_the_plot() {
     assert!(std::fs::metadata(&plot).unwrap().len() > 10_000);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn last_mile_values_are_checked() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-lm-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--episodes",
+        "1",
+        "--last-mile",
+        "learned",
+        "--out",
+        out,
+    ]);
+    assert!(!ok && text.contains("not implemented yet"), "{text}");
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--episodes",
+        "1",
+        "--last-mile",
+        "greedy-confidence",
+        "--last-mile-turn-deg",
+        "0",
+        "--out",
+        out,
+    ]);
+    assert!(!ok && text.contains("last_mile.turn_deg"), "{text}");
+    let (ok, text) = aprr(&["eval", "--last-mile", "magic", "--out", out]);
+    assert!(
+        !ok && text.contains("[possible values: none, learned, greedy-confidence]"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -146,6 +146,7 @@ pub fn episode_frames(
         &mut env,
         &mut GtDetector::new(),
         &mut agent,
+        None,
         &episode,
         0,
         &mut observe,

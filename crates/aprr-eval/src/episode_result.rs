@@ -33,10 +33,39 @@ pub struct EpisodeResult {
     /// there and did not stop. Absent in records written before it existed.
     #[serde(default)]
     pub first_stoppable_step: Option<u32>,
-    /// Why it ended: `stop:<agent's reason>` or `max_steps`.
+    /// Why it ended: `stop:<agent's reason>`, `stop:last_mile:<its reason>` or `max_steps`.
     pub end_reason: String,
+    /// Where the exploration agent called STOP and handed over to the last mile (absent without
+    /// a last mile, and when the episode hit the step limit before any STOP).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exploration_stop: Option<ExplorationStop>,
     /// Wall time of the episode (s); the only field that differs between identical runs.
     pub wall_s: f64,
+}
+
+/// The exploration agent's STOP that handed over to the last mile.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExplorationStop {
+    /// Steps taken before it (the last mile's steps follow).
+    pub step: u32,
+    /// The pose there `[x, y, yaw]` (world, m and rad).
+    pub pose: [f32; 3],
+    /// Whether a STOP there would already have succeeded.
+    pub success_if_stopped: bool,
+    /// And with the orientation criterion too.
+    pub oriented_if_stopped: bool,
+}
+
+impl ExplorationStop {
+    /// The hand-over after `step` steps at `pose`, `latest` being the simulator's last step.
+    pub fn at(step: u32, pose: aprr_types::Pose2, latest: Option<&aprr_sim::Privileged>) -> Self {
+        Self {
+            step,
+            pose: [pose.x, pose.y, pose.yaw],
+            success_if_stopped: latest.is_some_and(|p| p.success_if_stopped),
+            oriented_if_stopped: latest.is_some_and(|p| p.oriented_if_stopped),
+        }
+    }
 }
 
 impl EpisodeResult {

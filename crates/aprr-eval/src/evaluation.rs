@@ -14,10 +14,13 @@
 use crate::episode_result::EpisodeResult;
 use crate::error::{EvalError, EvalResult, io_error};
 use crate::report::{Summary, markdown_table, summarize};
-use crate::run_episode::run_episode;
+use crate::run_episode::{LastMileRun, run_episode_observed};
 use crate::run_manifest::RunManifest;
 use crate::viz::write_viz;
-use aprr_agent::{Agent, AgentKind, RuleAgent, RuleConfig};
+use aprr_agent::{
+    Agent, AgentKind, GreedyConfig, GreedyLastMile, LastMile, LastMileConfig, LastMileKind,
+    RuleAgent, RuleConfig,
+};
 use aprr_policy::{ActionSelection, RlAgent};
 use aprr_run_dir::{RunLock, atomic_write, move_aside};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig};
@@ -70,6 +73,12 @@ pub struct EvalConfig {
     /// Start over: move the directory's old run files aside (into `previous-N/`) instead of
     /// resuming.
     pub force_new: bool,
+    /// The last mile after the exploration agent's STOP (`None`: none).
+    pub last_mile: LastMileKind,
+    /// Its turn angle and step budget.
+    pub last_mile_config: LastMileConfig,
+    /// The `greedy-confidence` last mile's parameters.
+    pub greedy: GreedyConfig,
 }
 
 /// The agent's display name (as in the paper's tables).
@@ -109,6 +118,21 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
         .map_err(|e| EvalError::Invalid(e.to_string()))?;
     Ok(Box::new(agent))
+}
+
+/// The last-mile agent of `config` (`None` without one).
+fn make_last_mile(config: &EvalConfig) -> EvalResult<Option<Box<dyn LastMile>>> {
+    match config.last_mile {
+        LastMileKind::None => Ok(None),
+        LastMileKind::GreedyConfidence => {
+            Ok(Some(Box::new(GreedyLastMile::new(config.greedy.clone()))))
+        }
+        LastMileKind::Learned => Err(EvalError::Invalid(
+            "the learned last mile is not implemented yet (issue: the last-mile policy); \
+             --last-mile greedy-confidence is the non-learned one"
+                .into(),
+        )),
+    }
 }
 
 /// Reads `episodes.jsonl`; a truncated last line (an interrupted write) is dropped, and an
@@ -230,6 +254,11 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
     // Validate everything before touching the directory: a bad agent, checkpoint or perception
     // leaves it as it was.
     make_agent(config)?;
+    make_last_mile(config)?;
+    config
+        .last_mile_config
+        .validate()
+        .map_err(|e| EvalError::Invalid(e.to_string()))?;
     make_perception(&config.perception)?;
     let manifest = RunManifest::of(config, split, rule_config(config).as_ref())?;
     let _lock = open_run_dir(config, &manifest)?;
@@ -273,13 +302,20 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
                         env,
                         make_perception(&worker_config.perception),
                         make_agent(&worker_config),
+                        make_last_mile(&worker_config),
                     )
                 },
-                |(env, detector, agent), &(order, episode)| {
-                    let result = match (detector, agent) {
-                        (Ok(d), Ok(a)) => {
-                            run_one(env, d.as_mut(), a.as_mut(), &episode, &worker_config, order)
-                        }
+                |(env, detector, agent, last_mile), &(order, episode)| {
+                    let result = match (detector, agent, last_mile) {
+                        (Ok(d), Ok(a), Ok(lm)) => run_one(
+                            env,
+                            d.as_mut(),
+                            a.as_mut(),
+                            lm.as_mut().map(|b| &mut **b as &mut dyn LastMile),
+                            &episode,
+                            &worker_config,
+                            order,
+                        ),
                         _ => Err(EvalError::Invalid(
                             "could not build the detector or the agent".into(),
                         )),
@@ -357,12 +393,25 @@ fn run_one(
     env: &mut Env,
     detector: &mut dyn aprr_sim_perception::SimPerception,
     agent: &mut dyn Agent,
+    last_mile: Option<&mut dyn LastMile>,
     episode: &Episode,
     config: &EvalConfig,
     order: usize,
 ) -> EvalResult<EpisodeResult> {
     let keep = if order < config.viz { 8 } else { 0 };
-    let (result, trajectory) = run_episode(env, detector, agent, episode, keep)?;
+    let last_mile = last_mile.map(|agent| LastMileRun {
+        agent,
+        config: &config.last_mile_config,
+    });
+    let (result, trajectory) = run_episode_observed(
+        env,
+        detector,
+        agent,
+        last_mile,
+        episode,
+        keep,
+        &mut |_, _| Ok(()),
+    )?;
     if order < config.viz {
         write_viz(&config.out, env, episode, &trajectory, agent.semantic_map())?;
     }

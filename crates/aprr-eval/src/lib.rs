@@ -12,12 +12,12 @@ mod run_manifest;
 mod viz;
 
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
-pub use episode_result::EpisodeResult;
+pub use episode_result::{EpisodeResult, ExplorationStop};
 pub use error::{EvalError, EvalResult};
 pub use evaluation::{EvalConfig, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
-pub use run_episode::{Trajectory, run_episode, run_episode_observed};
+pub use run_episode::{LastMileRun, Trajectory, run_episode, run_episode_observed};
 pub use run_manifest::{RUN_MANIFEST_VERSION, RunManifest};
 pub use viz::save_rgb;

@@ -1,13 +1,13 @@
 //! Runs one episode: perception, agent and simulator in a loop, then the metrics.
 
-use crate::episode_result::EpisodeResult;
+use crate::episode_result::{EpisodeResult, ExplorationStop};
 use crate::error::EvalResult;
 use crate::metrics::EpisodeMetrics;
-use aprr_agent::{Agent, Percept};
+use aprr_agent::{Agent, LastMile, LastMileConfig, Percept};
 use aprr_perception::{Detections, Vocabulary};
 use aprr_sim::{EndReason, Env, Episode};
 use aprr_sim_perception::{SimFrame, SimPerception};
-use aprr_types::{Pose2, RgbImage};
+use aprr_types::{Action, Pose2, RgbImage};
 use std::time::Instant;
 
 /// What happened in an episode, for pictures.
@@ -25,6 +25,14 @@ pub fn perception_seed(episode: &Episode) -> u64 {
     0x5eed_0000_0000_0000 ^ ((episode.split as u64) << 40) ^ episode.id.0 as u64
 }
 
+/// A last-mile agent and its parameters, for an episode that has a last mile.
+pub struct LastMileRun<'a> {
+    /// The agent that takes over at the exploration agent's STOP.
+    pub agent: &'a mut dyn LastMile,
+    /// Its turn angle and step budget.
+    pub config: &'a LastMileConfig,
+}
+
 /// Runs `episode` to its end, keeping the last `keep_frames` RGB frames.
 pub fn run_episode(
     env: &mut Env,
@@ -33,17 +41,26 @@ pub fn run_episode(
     episode: &Episode,
     keep_frames: usize,
 ) -> EvalResult<(EpisodeResult, Trajectory)> {
-    run_episode_observed(env, detector, agent, episode, keep_frames, &mut |_, _| {
-        Ok(())
-    })
+    run_episode_observed(
+        env,
+        detector,
+        agent,
+        None,
+        episode,
+        keep_frames,
+        &mut |_, _| Ok(()),
+    )
 }
 
-/// [`run_episode`], calling `observe(env, step)` on every frame the agent is about to act on
-/// (step 0 is the frame after the reset); an error from it ends the episode with that error.
+/// [`run_episode`] with an optional last mile (the exploration agent's STOP hands over to it:
+/// same episode, same step count and limit; the simulator turns by its angle from then on), calling
+/// `observe(env, step)` on every frame an agent is about to act on (step 0 is the frame after the
+/// reset); an error from `observe` ends the episode with that error.
 pub fn run_episode_observed(
     env: &mut Env,
     detector: &mut dyn SimPerception,
     agent: &mut dyn Agent,
+    mut last_mile: Option<LastMileRun<'_>>,
     episode: &Episode,
     keep_frames: usize,
     observe: &mut dyn FnMut(&Env, u32) -> EvalResult<()>,
@@ -65,18 +82,41 @@ pub fn run_episode_observed(
     let mut path = 0.0f32;
     let mut first_stoppable_step = None;
     let mut step = 0u32;
+    let mut handed_over: Option<ExplorationStop> = None;
+    let mut latest: Option<aprr_sim::Privileged> = None;
+    if let Some(lm) = last_mile.as_mut() {
+        lm.agent.reset(episode.goal);
+    }
     let last = loop {
         observe(env, step)?;
         step += 1;
-        let action = {
+        let (mut action, hand_over) = {
             let obs = env.observation().expect("reset sets an observation");
             let frame = SimFrame::of(env).expect("reset sets an observation");
             detector.detect(&frame, &vocabulary, &mut detections)?;
-            agent.act(&Percept {
+            let percept = Percept {
                 observation: obs,
                 detections: &detections,
-            })
+            };
+            match (&mut last_mile, handed_over.is_some()) {
+                (Some(lm), true) => (lm.agent.act(&percept), false),
+                (lm, _) => {
+                    let a = agent.act(&percept);
+                    (a, a == Action::Stop && lm.is_some())
+                }
+            }
         };
+        if hand_over && let Some(lm) = last_mile.as_mut() {
+            let pose = *trajectory.poses.last().expect("start pose");
+            handed_over = Some(ExplorationStop::at(step - 1, pose, latest.as_ref()));
+            env.set_turn_angle_deg(lm.config.turn_deg);
+            lm.agent.take_over(agent.semantic_map(), lm.config.turn_deg);
+            let obs = env.observation().expect("reset sets an observation");
+            action = lm.agent.act(&Percept {
+                observation: obs,
+                detections: &detections,
+            });
+        }
         let before = *trajectory.poses.last().expect("start pose");
         let r = env.step(action)?;
         let p = r.privileged;
@@ -91,13 +131,20 @@ pub fn run_episode_observed(
             }
             trajectory.frames.push(r.observation.rgb.clone());
         }
+        latest = Some(p);
         if r.done {
             break p;
         }
     };
     let m = EpisodeMetrics::from_final(&last, shortest, path, &env.config().episode);
-    let end_reason = match last.end {
-        Some(EndReason::Stop) => format!("stop:{}", agent.stop_reason().unwrap_or("agent")),
+    let end_reason = match (last.end, &last_mile, handed_over.is_some()) {
+        (Some(EndReason::Stop), Some(lm), true) => format!(
+            "stop:last_mile:{}",
+            lm.agent.stop_reason().unwrap_or("agent")
+        ),
+        (Some(EndReason::Stop), _, _) => {
+            format!("stop:{}", agent.stop_reason().unwrap_or("agent"))
+        }
         _ => "max_steps".to_string(),
     };
     let result = EpisodeResult {
@@ -112,6 +159,7 @@ pub fn run_episode_observed(
         final_coverage: last.target_coverage,
         first_stoppable_step,
         end_reason,
+        exploration_stop: handed_over,
         wall_s: t0.elapsed().as_secs_f64(),
     };
     Ok((result, trajectory))

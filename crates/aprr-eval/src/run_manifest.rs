@@ -4,7 +4,7 @@
 
 use crate::error::{EvalError, EvalResult};
 use crate::evaluation::EvalConfig;
-use aprr_agent::{AgentKind, RuleConfig};
+use aprr_agent::{AgentKind, LastMileKind, RuleConfig};
 use aprr_perception::PerceptionMode;
 use aprr_run_dir::{sha256_file, sha256_hex};
 use aprr_sim::APPEARANCE_VERSION;
@@ -59,6 +59,13 @@ pub struct RunManifest {
     pub rl_actions: Option<String>,
     /// The ONNX model and class files with their SHA-256 (`onnx` only).
     pub onnx_model: Option<Vec<(String, String)>>,
+    /// The last mile (`greedy-confidence`, `learned`; absent without one, and in runs written
+    /// before it existed).
+    #[serde(default)]
+    pub last_mile: Option<String>,
+    /// Its resolved parameters (turn angle, step budget, and the kind's own).
+    #[serde(default)]
+    pub last_mile_config: Value,
     /// The binary that wrote the run (`aprr 0.1.0, git <commit>`); recorded, not compared.
     pub binary: String,
 }
@@ -129,6 +136,15 @@ impl RunManifest {
             checkpoint,
             rl_actions: rl.then(|| format!("{:?}", config.rl_actions)),
             onnx_model,
+            last_mile: (config.last_mile != LastMileKind::None)
+                .then(|| config.last_mile.name().to_string()),
+            last_mile_config: match config.last_mile {
+                LastMileKind::None => Value::Null,
+                LastMileKind::GreedyConfidence => {
+                    serde_json::json!({"last_mile": json(&config.last_mile_config), "greedy": json(&config.greedy)})
+                }
+                LastMileKind::Learned => json(&config.last_mile_config),
+            },
             binary: config.binary.clone(),
         })
     }

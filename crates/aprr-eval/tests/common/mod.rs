@@ -58,5 +58,8 @@ pub fn eval_config(
         episode_source: "the val split".into(),
         binary: "test".into(),
         force_new: false,
+        last_mile: aprr_agent::LastMileKind::None,
+        last_mile_config: aprr_agent::LastMileConfig::default(),
+        greedy: aprr_agent::GreedyConfig::default(),
     }
 }

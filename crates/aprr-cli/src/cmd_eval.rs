@@ -87,6 +87,13 @@ pub struct Args {
     /// Turn angle in the last mile, degrees (alpha: 15, the paper's best; 30 in its ablation).
     #[arg(long)]
     last_mile_turn_deg: Option<f32>,
+    /// The learned last mile's checkpoint, for `--last-mile learned` (default: the shipped
+    /// models/last_mile.safetensors).
+    #[arg(long)]
+    last_mile_checkpoint: Option<PathBuf>,
+    /// How the learned last mile picks actions (the values of --rl-actions).
+    #[arg(long, default_value = "auto")]
+    last_mile_actions: String,
 }
 
 /// Train episodes are sampled up front; more than this is refused rather than left to hang.
@@ -152,6 +159,14 @@ pub fn run(a: Args) -> Result<()> {
         last_mile: a.last_mile,
         last_mile_config,
         greedy: GreedyConfig::default(),
+        last_mile_checkpoint: match (&a.last_mile_checkpoint, a.last_mile) {
+            (Some(p), _) => p.clone(),
+            (None, LastMileKind::Learned) => {
+                crate::shipped::shipped_file("models/last_mile.safetensors")?
+            }
+            (None, _) => PathBuf::from("models/last_mile.safetensors"),
+        },
+        last_mile_actions: a.last_mile_actions.parse().map_err(anyhow::Error::msg)?,
         agent,
         rule: match &a.agent_config {
             Some(p) => RuleConfig::from_toml_file(p)?,

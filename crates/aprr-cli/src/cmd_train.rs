@@ -1,8 +1,9 @@
-//! `aprr train`: PPO training of a policy (RL*: `configs/rl_star.toml`) on the train split, with
+//! `aprr train`: PPO training of a policy (RL*: `configs/rl_star.toml`; the last mile:
+//! `configs/last_mile.toml`) on the train split, with
 //! a progress bar, checkpoints, `metrics.jsonl`, a learning curve and `--resume`.
 
 use anyhow::{Context, Result};
-use aprr_train::{ObjectNavEnvs, RunOptions, TrainConfig, run_training};
+use aprr_train::{LastMileEnvs, ObjectNavEnvs, RunOptions, TaskKind, TrainConfig, run_training};
 use clap::Parser;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -51,7 +52,6 @@ pub fn run(a: Args) -> Result<()> {
         .num_threads(threads)
         .build_global()
         .context("could not start the worker threads")?;
-    let envs = ObjectNavEnvs::new(&config)?;
     let name = a
         .out
         .file_name()
@@ -62,7 +62,16 @@ pub fn run(a: Args) -> Result<()> {
         progress: std::io::stderr().is_terminal(),
         name,
     };
-    let history = run_training(config, envs, &options)?;
+    let history = match config.task.kind {
+        TaskKind::Objectnav => {
+            let envs = ObjectNavEnvs::new(&config)?;
+            run_training(config, envs, &options)?
+        }
+        TaskKind::LastMile => {
+            let envs = LastMileEnvs::new(&config)?;
+            run_training(config, envs, &options)?
+        }
+    };
     if let Some(m) = history.last() {
         println!(
             "{} updates, {} env steps in {:.0} s: success {:.3}, return {:.2} (last 100 episodes); wrote {}/model.safetensors",

@@ -79,6 +79,12 @@ pub struct EvalConfig {
     pub last_mile_config: LastMileConfig,
     /// The `greedy-confidence` last mile's parameters.
     pub greedy: GreedyConfig,
+    /// The learned last mile's checkpoint (`LastMileKind::Learned`; default
+    /// `models/last_mile.safetensors`).
+    pub last_mile_checkpoint: PathBuf,
+    /// How the learned last mile turns its distribution into an action (`auto`: sampled, or its
+    /// STOP head at 0.5 when it has one).
+    pub last_mile_actions: ActionSelection,
 }
 
 /// The agent's display name (as in the paper's tables).
@@ -127,11 +133,21 @@ fn make_last_mile(config: &EvalConfig) -> EvalResult<Option<Box<dyn LastMile>>> 
         LastMileKind::GreedyConfidence => {
             Ok(Some(Box::new(GreedyLastMile::new(config.greedy.clone()))))
         }
-        LastMileKind::Learned => Err(EvalError::Invalid(
-            "the learned last mile is not implemented yet (issue: the last-mile policy); \
-             --last-mile greedy-confidence is the non-learned one"
-                .into(),
-        )),
+        LastMileKind::Learned => {
+            let path = &config.last_mile_checkpoint;
+            if !path.exists() {
+                return Err(EvalError::Invalid(format!(
+                    "{}: no such last-mile checkpoint (the shipped one is \
+                     models/last_mile.safetensors, relative to the repository root; or pass \
+                     --last-mile-checkpoint PATH, a model.safetensors of `aprr train --config \
+                     configs/last_mile.toml`)",
+                    path.display()
+                )));
+            }
+            let agent = RlAgent::from_checkpoint(path, config.last_mile_actions)
+                .map_err(|e| EvalError::Invalid(format!("{}: {e}", path.display())))?;
+            Ok(Some(Box::new(agent)))
+        }
     }
 }
 

@@ -63,7 +63,8 @@ pub struct RunManifest {
     /// before it existed).
     #[serde(default)]
     pub last_mile: Option<String>,
-    /// Its resolved parameters (turn angle, step budget, and the kind's own).
+    /// Its resolved parameters (turn angle, step budget, and the kind's own: the greedy one's
+    /// config, the learned one's checkpoint with its SHA-256 and action selection).
     #[serde(default)]
     pub last_mile_config: Value,
     /// The binary that wrote the run (`aprr 0.1.0, git <commit>`); recorded, not compared.
@@ -143,7 +144,15 @@ impl RunManifest {
                 LastMileKind::GreedyConfidence => {
                     serde_json::json!({"last_mile": json(&config.last_mile_config), "greedy": json(&config.greedy)})
                 }
-                LastMileKind::Learned => json(&config.last_mile_config),
+                LastMileKind::Learned => {
+                    let hash = sha256_file(&config.last_mile_checkpoint)
+                        .map_err(|e| EvalError::Invalid(e.to_string()))?;
+                    serde_json::json!({
+                        "last_mile": json(&config.last_mile_config),
+                        "checkpoint": [config.last_mile_checkpoint.display().to_string(), hash],
+                        "actions": format!("{:?}", config.last_mile_actions),
+                    })
+                }
             },
             binary: config.binary.clone(),
         })

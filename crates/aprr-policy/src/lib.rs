@@ -24,9 +24,10 @@ pub use checkpoint::{
 pub use error::{PolicyError, PolicyResult};
 pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, encode_fields};
 pub use net_config::{
+    DETECTION_INPUTS,
     ACTIONS, EGOMOTION_INPUTS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS,
 };
-pub use obs_batch::{ObsBatch, ObsSlot, StepHistory, encode};
+pub use obs_batch::{ObsBatch, ObsSlot, StepHistory, detection_inputs, encode};
 pub use policy::{Policy, PolicyState, PolicyStep};
 pub use rl_agent::{ActionSelection, RlAgent, choose, sample_index};
 pub use stop_head::{MASK_STATS, StopHead, mask_stats};

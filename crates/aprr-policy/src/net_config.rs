@@ -53,6 +53,11 @@ pub struct NetConfig {
     /// inputs and target-mask statistics, trained on the simulator's success check
     /// (`stop_head.rs`).
     pub stop_head: usize,
+    /// Add the detector's view of the target to the pose input (the last-mile policy, paper
+    /// Sec. 3.5): the best target-object confidence in this frame, the square root of the
+    /// target masks' share of the frame, and that detection's box centre (x, y in [-1, 1]) and
+    /// size (width, height as shares of the frame); all 0 when the target is not detected.
+    pub detection_inputs: bool,
 }
 
 impl Default for NetConfig {
@@ -74,6 +79,7 @@ impl Default for NetConfig {
             map_egocentric: false,
             map_fields: false,
             stop_head: 0,
+            detection_inputs: false,
         }
     }
 }
@@ -88,6 +94,8 @@ pub const MAP_CHANNELS: usize = 4;
 pub const POSE_INPUTS: usize = 4;
 /// Extra pose features with [`NetConfig::egomotion`].
 pub const EGOMOTION_INPUTS: usize = 2;
+/// Extra pose features with [`NetConfig::detection_inputs`].
+pub const DETECTION_INPUTS: usize = 6;
 /// Previous-action ids: the four actions and "none" at the episode start.
 pub const ACTION_IDS: usize = 5;
 /// The policy's actions ([`aprr_types::Action::ALL`]).
@@ -99,11 +107,17 @@ impl NetConfig {
         IMAGE_CHANNELS * self.image_height * self.image_width
     }
 
-    /// Values of one pose input: 4, plus 2 with egomotion, plus 3 with the map fields.
+    /// Values of one pose input: 4, plus 2 with egomotion, plus 6 with the detection inputs,
+    /// plus 3 with the map fields.
     pub fn pose_len(&self) -> usize {
-        POSE_INPUTS
-            + if self.egomotion { EGOMOTION_INPUTS } else { 0 }
+        self.detection_offset()
+            + if self.detection_inputs { DETECTION_INPUTS } else { 0 }
             + if self.map_fields { FIELD_INPUTS } else { 0 }
+    }
+
+    /// Where the detection inputs start in the pose input (after the pose and egomotion).
+    pub fn detection_offset(&self) -> usize {
+        POSE_INPUTS + if self.egomotion { EGOMOTION_INPUTS } else { 0 }
     }
 
     /// Channels of the map input: 4, or 7 with the map fields.

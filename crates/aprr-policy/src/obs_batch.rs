@@ -2,10 +2,10 @@
 //! encoding of one percept into a batch slot.
 
 use crate::map_fields::{FIELD_INPUTS, encode_fields};
-use crate::net_config::{MAP_CHANNELS, NetConfig};
+use crate::net_config::{DETECTION_INPUTS, MAP_CHANNELS, NetConfig};
 use aprr_agent::Percept;
 use aprr_map::{Channel, EgoCrop, SemanticMap};
-use aprr_perception::{GoalRole, Vocabulary};
+use aprr_perception::{Detections, GoalRole, Vocabulary};
 use aprr_types::Action;
 
 /// `n` encoded observations, row-major.
@@ -209,6 +209,11 @@ pub fn encode(
     if config.egomotion {
         slot.pose[4..6].copy_from_slice(&egomotion(history.prev_pose, obs));
     }
+    if config.detection_inputs {
+        let at = config.detection_offset();
+        slot.pose[at..at + DETECTION_INPUTS]
+            .copy_from_slice(&detection_inputs(percept.detections, vocabulary));
+    }
     *slot.ids[0] = obs.goal.object.index() as i64;
     *slot.ids[1] = obs.goal.start_receptacle.index() as i64;
     *slot.ids[2] = history.prev_action.map_or(4, |a| a.index() as i64);
@@ -228,6 +233,33 @@ pub fn encode(
             });
         }
     }
+}
+
+/// The detector's view of the target object: the best confidence, sqrt of the target masks'
+/// share of the frame, the best detection's box centre in [-1, 1] and size as shares of the
+/// frame; zeros when it is not detected.
+pub fn detection_inputs(detections: &Detections, vocabulary: &Vocabulary) -> [f32; DETECTION_INPUTS] {
+    let targets = || {
+        detections
+            .items
+            .iter()
+            .filter(|d| vocabulary.role(d.category) == Some(GoalRole::Object))
+    };
+    let Some(best) = targets().max_by(|a, b| a.confidence.total_cmp(&b.confidence)) else {
+        return [0.0; DETECTION_INPUTS];
+    };
+    let (w, h) = (detections.width.max(1) as f32, detections.height.max(1) as f32);
+    let pixels: usize = targets().map(|d| d.mask.len()).sum();
+    let share = (pixels as f32 / (w * h)).min(1.0);
+    let [x0, y0, x1, y1] = best.bbox.map(|v| v as f32);
+    [
+        best.confidence,
+        share.sqrt(),
+        (x0 + x1 + 1.0) / w - 1.0,
+        (y0 + y1 + 1.0) / h - 1.0,
+        (x1 - x0 + 1.0) / w,
+        (y1 - y0 + 1.0) / h,
+    ]
 }
 
 /// The displacement from the previous pose to `obs`'s, in the previous agent frame (forward,
@@ -362,5 +394,39 @@ mod tests {
             }
             assert_eq!(batch.prev_action, vec![Action::MoveForward.index() as i64]);
         }
+    }
+
+    /// Hand-computed: a 10x8 frame, two cup detections (the best at 0.8 with box columns 2-5,
+    /// rows 1-2, 8 pixels; another of 4 pixels) and a table detection that does not count.
+    #[test]
+    fn detection_inputs_describe_the_best_target_detection() {
+        let goal = at([0.0, 0.0], 0.0).goal;
+        let vocabulary = Vocabulary::for_goal(goal);
+        let det = |category, confidence, bbox, n: u32| aprr_perception::Detection {
+            category,
+            confidence,
+            bbox,
+            mask: (0..n).collect(),
+        };
+        let cup = aprr_perception::Category::Object(goal.object);
+        let table = aprr_perception::Category::Receptacle(goal.start_receptacle);
+        let detections = Detections {
+            height: 8,
+            width: 10,
+            items: vec![
+                det(cup, 0.6, [0, 0, 1, 1], 4),
+                det(cup, 0.8, [2, 1, 5, 2], 8),
+                det(table, 0.99, [0, 0, 9, 7], 80),
+            ],
+        };
+        let v = detection_inputs(&detections, &vocabulary);
+        let expected = [0.8, (12.0f32 / 80.0).sqrt(), -0.2, -0.5, 0.4, 0.25];
+        for (a, b) in v.iter().zip(expected) {
+            assert!((a - b).abs() < 1e-6, "{v:?} vs {expected:?}");
+        }
+        assert_eq!(
+            detection_inputs(&Detections::default(), &vocabulary),
+            [0.0; DETECTION_INPUTS]
+        );
     }
 }

@@ -5,7 +5,7 @@ use crate::error::PolicyResult;
 use crate::net_config::ACTIONS;
 use crate::obs_batch::{ObsBatch, StepHistory, encode};
 use crate::policy::{Policy, PolicyState};
-use aprr_agent::{Agent, Percept};
+use aprr_agent::{Agent, LastMile, Percept};
 use aprr_map::{MapConfig, SemanticMap};
 use aprr_perception::Vocabulary;
 use aprr_types::{Action, Goal};
@@ -212,6 +212,20 @@ impl Agent for RlAgent {
 
     fn stop_reason(&self) -> Option<&'static str> {
         Some("policy")
+    }
+}
+
+/// The learned last mile (paper Sec. 3.5) is an RL agent whose checkpoint was trained on the
+/// last-mile task: at the hand-over its LSTM starts afresh and its map (when it reads one) is a
+/// copy of the exploration agent's, which it goes on updating.
+impl LastMile for RlAgent {
+    fn take_over(&mut self, map: Option<&SemanticMap>, _turn_deg: f32) {
+        self.state = self.policy.initial_state(1);
+        self.history = StepHistory::default();
+        self.steps = 0;
+        if let (Some(own), Some(theirs)) = (&mut self.map, map) {
+            own.clone_from(theirs);
+        }
     }
 }
 

@@ -247,6 +247,31 @@ impl Env {
         })
     }
 
+    /// Moves the agent to `pose` (world frame) within the running episode and renders it: the
+    /// episode, its GPS frame (relative to the episode's start) and the step count stay. For
+    /// training starts only (the last mile from a chosen pose); evaluation never calls it.
+    pub fn place(&mut self, pose: Pose2) -> SimResult<&Observation> {
+        let run = self
+            .running
+            .as_mut()
+            .ok_or(SimError::NotRunning("before reset"))?;
+        if !run.home.nav.is_navigable(Vec2::new(pose.x, pose.y)) {
+            return Err(SimError::Episode {
+                episode: run.episode.id.0,
+                message: format!("cannot place the agent at ({}, {}): not navigable", pose.x, pose.y),
+            });
+        }
+        run.pose = Pose2 {
+            yaw: wrap_angle(pose.yaw),
+            ..pose
+        };
+        self.observe();
+        Ok(self
+            .observation
+            .as_ref()
+            .expect("observe sets the observation"))
+    }
+
     /// The latest observation, if an episode has been reset.
     pub fn observation(&self) -> Option<&Observation> {
         self.observation.as_ref()

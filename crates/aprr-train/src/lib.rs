@@ -9,6 +9,9 @@ mod gae;
 mod grad_clip;
 mod imitation;
 mod label_source;
+mod last_mile_envs;
+mod last_mile_reward;
+mod last_mile_task;
 mod learning_curve;
 mod objectnav_envs;
 mod ppo;
@@ -22,6 +25,7 @@ mod trainer;
 mod training_phase;
 mod update_metrics;
 mod vec_env;
+mod viewpoint_expert;
 
 pub use corridor::CorridorEnvs;
 pub use error::{TrainError, TrainResult};
@@ -29,6 +33,11 @@ pub use gae::compute_gae;
 pub use grad_clip::{clip_global_norm, global_norm};
 pub use imitation::ImitationStats;
 pub use label_source::LabelSource;
+pub use last_mile_envs::{LastMileEnvs, StopStart};
+pub use last_mile_reward::{
+    PerceptionScore, StopPlace, perception_score, step_reward, stop_succeeds,
+};
+pub use last_mile_task::LastMileTaskConfig;
 pub use learning_curve::{write_learning_curve, write_learning_curves};
 pub use objectnav_envs::ObjectNavEnvs;
 pub use ppo::PpoStats;
@@ -39,9 +48,11 @@ pub use train_checkpoint::{
     TRAIN_CHECKPOINT_VERSION, load_train_checkpoint, save_train_checkpoint,
 };
 pub use train_config::{
-    ImitationConfig, OptimizerConfig, PpoConfig, StopHeadTrainingConfig, TaskConfig, TrainConfig,
+    ImitationConfig, OptimizerConfig, PpoConfig, StopHeadTrainingConfig, TaskConfig, TaskKind,
+    TrainConfig,
 };
 pub use train_run::{RunOptions, read_metrics, run_training};
 pub use trainer::{STATS_WINDOW, Trainer, TrainerState};
 pub use update_metrics::UpdateMetrics;
 pub use vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
+pub use viewpoint_expert::viewpoint_expert_action;

@@ -51,15 +51,15 @@ struct Slot {
 }
 
 /// The components' configs a task names (`task.sim_config`, ...; the defaults where `""`).
-struct Components {
-    sim: SimConfig,
-    map: MapConfig,
-    rule: RuleConfig,
-    perception: PerceptionConfig,
+pub(crate) struct Components {
+    pub(crate) sim: SimConfig,
+    pub(crate) map: MapConfig,
+    pub(crate) rule: RuleConfig,
+    pub(crate) perception: PerceptionConfig,
 }
 
 impl Components {
-    fn read(task: &TaskConfig) -> TrainResult<Self> {
+    pub(crate) fn read(task: &TaskConfig) -> TrainResult<Self> {
         let path = |p: &str| (!p.is_empty()).then(|| std::path::PathBuf::from(p));
         let mut sim = match path(&task.sim_config) {
             Some(p) => SimConfig::from_toml_file(&p)?,

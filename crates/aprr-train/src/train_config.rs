@@ -5,6 +5,7 @@
 
 use crate::error::{TrainError, TrainResult};
 use aprr_perception::PerceptionMode;
+use crate::last_mile_task::LastMileTaskConfig;
 use aprr_policy::NetConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -40,6 +41,8 @@ pub struct TrainConfig {
     pub net: NetConfig,
     /// The task.
     pub task: TaskConfig,
+    /// The last-mile task (with `task.kind = "last-mile"`).
+    pub last_mile: LastMileTaskConfig,
 }
 
 /// Adam and the passes over each rollout, for every phase.
@@ -124,6 +127,9 @@ pub struct StopHeadTrainingConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TaskConfig {
+    /// Which task: `objectnav` (exploration, RL*) or `last-mile` (the last-mile policy, from
+    /// where an exploration STOP leaves the robot; `[last_mile]`) (`objectnav`).
+    pub kind: TaskKind,
     /// Perception during training: `gt` or `sim-detector` (`gt`).
     pub perception: PerceptionMode,
     /// Step limit of a training episode (800, as evaluation).
@@ -145,6 +151,17 @@ pub struct TaskConfig {
     /// The simulated detector's config file (`configs/sim_detector.toml` format), read with
     /// `perception = "sim-detector"`; `""` = the defaults.
     pub detector_config: String,
+}
+
+/// The training tasks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TaskKind {
+    /// Whole ObjectNav episodes with habitat's nav-to-object reward.
+    #[default]
+    Objectnav,
+    /// Last-mile episodes with the reward of paper Eq. 7-9.
+    LastMile,
 }
 
 impl Default for OptimizerConfig {
@@ -198,6 +215,7 @@ impl Default for StopHeadTrainingConfig {
 impl Default for TaskConfig {
     fn default() -> Self {
         Self {
+            kind: TaskKind::Objectnav,
             perception: PerceptionMode::Gt,
             max_steps: 800,
             slack_reward: -0.005,
@@ -226,6 +244,7 @@ impl Default for TrainConfig {
             stop_head: StopHeadTrainingConfig::default(),
             net: NetConfig::default(),
             task: TaskConfig::default(),
+            last_mile: LastMileTaskConfig::default(),
         }
     }
 }
@@ -310,6 +329,7 @@ impl TrainConfig {
         check_f32("task.slack_reward", t.slack_reward, -100.0, 100.0).map_err(range)?;
         check_f32("task.success_reward", t.success_reward, -1000.0, 1000.0).map_err(range)?;
         check_f32("task.distance_weight", t.distance_weight, -100.0, 100.0).map_err(range)?;
+        self.last_mile.validate().map_err(range)?;
         self.net.validate().map_err(|m| TrainError::Config {
             field: "net".into(),
             message: m,

@@ -61,5 +61,7 @@ pub fn eval_config(
         last_mile: aprr_agent::LastMileKind::None,
         last_mile_config: aprr_agent::LastMileConfig::default(),
         greedy: aprr_agent::GreedyConfig::default(),
+        last_mile_checkpoint: PathBuf::from("models/last_mile.safetensors"),
+        last_mile_actions: aprr_policy::ActionSelection::Auto,
     }
 }

@@ -1,0 +1,509 @@
+//! N last-mile training environments (paper Sec. 3.5; TASK.md section 7), stepped in parallel:
+//! short episodes that start where a last mile starts, (a) at a pose where Rule* called STOP on
+//! a `train` episode, with Rule*'s map, or (b) at a random pose 0.5-3 m from a candidate with the
+//! target in view and a fresh map, mixed by `last_mile.stop_start_share`; each ends at the
+//! policy's STOP or after `last_mile.budget_steps`. The reward is Eq. 7-9
+//! (`last_mile_reward.rs`). Ground truth reaches only the reward, the starts and the teacher.
+
+use crate::error::{TrainError, TrainResult};
+use crate::label_source::LabelSource;
+use crate::last_mile_reward::{
+    PerceptionScore, StopPlace, perception_score, step_reward, stop_succeeds,
+};
+use crate::last_mile_task::LastMileTaskConfig;
+use crate::objectnav_envs::Components;
+use crate::train_config::TrainConfig;
+use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
+use crate::viewpoint_expert::viewpoint_expert_action;
+use aprr_agent::{Agent, Percept, RuleAgent};
+use aprr_map::{MapConfig, SemanticMap};
+use aprr_perception::{Detections, Vocabulary};
+use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
+use aprr_sim::{EndReason, Env, HomeLibrary, train_episode_prepared};
+use aprr_sim_perception::{PerceptionConfig, SimFrame, SimPerception, make_perception};
+use aprr_types::{Action, Pose2};
+use glam::Vec2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Train episodes of random starts are numbered from here (the STOP pool uses 0..).
+const RANDOM_EPISODES: u64 = 1 << 32;
+/// Poses tried for a random start before one with the target in view is given up.
+const RANDOM_TRIES: usize = 64;
+
+/// Where Rule* called STOP on a train episode, with its map.
+pub struct StopStart {
+    /// The train episode (index in the seed's stream).
+    pub episode: u64,
+    /// Rule*'s pose at its STOP (world frame).
+    pub pose: Pose2,
+    /// Rule*'s map at its STOP.
+    pub map: SemanticMap,
+}
+
+/// What the environments share.
+struct Shared {
+    library: Arc<HomeLibrary>,
+    task: LastMileTaskConfig,
+    seed: u64,
+    pool: Vec<StopStart>,
+}
+
+struct Slot {
+    env: Env,
+    detector: Box<dyn SimPerception>,
+    map: Option<SemanticMap>,
+    vocabulary: Vocabulary,
+    detections: Detections,
+    history: StepHistory,
+    /// The start's number in the run's stream.
+    start: u64,
+    actions: Vec<Action>,
+    distance: f32,
+    score: PerceptionScore,
+    episode_return: f32,
+    sim_s: f64,
+    perception_s: f64,
+    expert: bool,
+    expert_action: Action,
+}
+
+/// The last-mile training environments.
+pub struct LastMileEnvs {
+    shared: Arc<Shared>,
+    next_start: u64,
+    slots: Vec<Slot>,
+}
+
+impl LastMileEnvs {
+    /// `config.num_envs` environments of `config.last_mile`'s task; first runs Rule* on
+    /// `last_mile.stop_episodes` train episodes to gather its STOPs (in parallel; seconds per
+    /// episode).
+    pub fn new(config: &TrainConfig) -> TrainResult<Self> {
+        let c = Components::read(&config.task)?;
+        let library = Arc::new(HomeLibrary::new(c.sim.clone()));
+        let t = Instant::now();
+        let pool = gather_stops(&library, &c, config.seed, config.last_mile.stop_episodes)?;
+        eprintln!(
+            "last mile: {} Rule* STOPs from {} train episodes in {:.0} s",
+            pool.len(),
+            config.last_mile.stop_episodes,
+            t.elapsed().as_secs_f64()
+        );
+        let shared = Arc::new(Shared {
+            library: library.clone(),
+            task: config.last_mile.clone(),
+            seed: config.seed,
+            pool,
+        });
+        let with_expert = config.imitation.env_steps > 0;
+        let mut slots = (0..config.num_envs)
+            .map(|j| Slot::new(&library, &c.perception, &c.map, &config.net, j as u64, with_expert))
+            .collect::<TrainResult<Vec<_>>>()?;
+        slots
+            .par_iter_mut()
+            .try_for_each(|s| s.begin(&shared, s.start))?;
+        Ok(Self {
+            shared,
+            next_start: config.num_envs as u64,
+            slots,
+        })
+    }
+
+    /// The gathered Rule* STOPs.
+    pub fn stop_starts(&self) -> &[StopStart] {
+        &self.shared.pool
+    }
+}
+
+/// Runs Rule* on train episodes `0..n` and keeps the STOPs (pose and map).
+fn gather_stops(
+    library: &Arc<HomeLibrary>,
+    c: &Components,
+    seed: u64,
+    n: u32,
+) -> TrainResult<Vec<StopStart>> {
+    let found: Vec<Option<StopStart>> = (0..n as u64)
+        .into_par_iter()
+        .map(|k| rule_stop(library, c, seed, k))
+        .collect::<TrainResult<_>>()?;
+    Ok(found.into_iter().flatten().collect())
+}
+
+/// Rule*'s STOP on train episode `k`, if it called one.
+fn rule_stop(
+    library: &Arc<HomeLibrary>,
+    c: &Components,
+    seed: u64,
+    k: u64,
+) -> TrainResult<Option<StopStart>> {
+    let prepared = train_episode_prepared(library, seed, k)?;
+    let goal = prepared.episode.goal;
+    let mut env = Env::new(library.clone());
+    env.reset_prepared(prepared)?;
+    let mut detector = make_perception(&c.perception)?;
+    detector.reset(start_seed(k));
+    let mut agent = RuleAgent::new(c.rule.clone())?;
+    agent.reset(goal);
+    let vocabulary = Vocabulary::for_goal(goal);
+    let mut detections = Detections::default();
+    loop {
+        let frame = SimFrame::of(&env).expect("a running episode");
+        detector.detect(&frame, &vocabulary, &mut detections)?;
+        let observation = env.observation().expect("a running episode");
+        let action = agent.act(&Percept {
+            observation,
+            detections: &detections,
+        });
+        let r = env.step(action)?;
+        match r.privileged.end {
+            None => {}
+            Some(EndReason::MaxSteps) => return Ok(None),
+            Some(EndReason::Stop) => {
+                let map = agent.semantic_map().cloned();
+                return Ok(map.map(|map| StopStart {
+                    episode: k,
+                    pose: r.privileged.pose,
+                    map,
+                }));
+            }
+        }
+    }
+}
+
+/// The seed of start `j`'s perception and sampling streams.
+fn start_seed(j: u64) -> u64 {
+    0x1a57_0000_0000_0000 ^ j
+}
+
+/// What start `j` is: a pool STOP (its index) or a random pose on a fresh train episode.
+fn plan(shared: &Shared, j: u64) -> (ChaCha8Rng, Option<usize>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(shared.seed ^ start_seed(j));
+    let from_pool = !shared.pool.is_empty()
+        && rng.random::<f32>() < shared.task.stop_start_share;
+    let index = from_pool.then(|| rng.random_range(0..shared.pool.len()));
+    (rng, index)
+}
+
+impl Slot {
+    fn new(
+        library: &Arc<HomeLibrary>,
+        perception: &PerceptionConfig,
+        map: &MapConfig,
+        net: &NetConfig,
+        start: u64,
+        expert: bool,
+    ) -> TrainResult<Self> {
+        let goal = train_episode_prepared(library, 0, 0)?.episode.goal;
+        Ok(Self {
+            env: Env::new(library.clone()),
+            detector: make_perception(perception)?,
+            map: if net.map_size > 0 {
+                Some(SemanticMap::new(map.clone())?)
+            } else {
+                None
+            },
+            vocabulary: Vocabulary::for_goal(goal),
+            detections: Detections::default(),
+            history: StepHistory::default(),
+            start,
+            actions: Vec::new(),
+            distance: 0.0,
+            score: PerceptionScore::default(),
+            episode_return: 0.0,
+            sim_s: 0.0,
+            perception_s: 0.0,
+            expert,
+            expert_action: Action::Stop,
+        })
+    }
+
+    /// Begins start `j`: the episode, the pose, the map, the first percept.
+    fn begin(&mut self, shared: &Shared, j: u64) -> TrainResult<()> {
+        let t = Instant::now();
+        let (mut rng, from_pool) = plan(shared, j);
+        let k = match from_pool {
+            Some(i) => shared.pool[i].episode,
+            None => RANDOM_EPISODES + j,
+        };
+        let prepared = train_episode_prepared(&shared.library, shared.seed, k)?;
+        let goal = prepared.episode.goal;
+        self.env.reset_prepared(prepared)?;
+        self.env.set_turn_angle_deg(shared.task.turn_deg);
+        match from_pool {
+            Some(i) => {
+                self.env.place(shared.pool[i].pose)?;
+                if let Some(m) = &mut self.map {
+                    m.clone_from(&shared.pool[i].map);
+                }
+            }
+            None => {
+                place_randomly(&mut self.env, &shared.task, &mut rng)?;
+                if let Some(m) = &mut self.map {
+                    m.reset();
+                }
+            }
+        }
+        self.sim_s += t.elapsed().as_secs_f64();
+        self.start = j;
+        self.actions.clear();
+        self.history = StepHistory::default();
+        self.episode_return = 0.0;
+        self.vocabulary = Vocabulary::for_goal(goal);
+        self.detector.reset(start_seed(j));
+        self.distance = self.env.privileged().map_or(0.0, |p| p.geodesic_to_viewpoint);
+        self.perceive(&shared.task)?;
+        Ok(())
+    }
+
+    /// Runs the detector (and the map, the score, the teacher) on the current observation.
+    fn perceive(&mut self, task: &LastMileTaskConfig) -> TrainResult<()> {
+        let t = Instant::now();
+        let obs = self.env.observation().expect("a running episode");
+        let frame = SimFrame::of(&self.env).expect("a running episode");
+        self.detector
+            .detect(&frame, &self.vocabulary, &mut self.detections)?;
+        if let Some(m) = &mut self.map {
+            m.update(
+                obs,
+                &self.detections,
+                &self.vocabulary,
+                self.history.prev_action,
+            )?;
+        }
+        self.score = perception_score(&self.detections, &self.vocabulary, &target_mask(&self.env));
+        if self.expert {
+            self.expert_action = viewpoint_expert_action(&self.env, task, task.turn_deg);
+        }
+        self.perception_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// One action: Eq. 7-9's reward, and whether the episode ended.
+    fn act(&mut self, action: Action, task: &LastMileTaskConfig) -> TrainResult<StepInfo> {
+        let t = Instant::now();
+        let from = self.env.observation().expect("a running episode");
+        self.history = StepHistory::after(action, from);
+        let r = self.env.step(action)?;
+        let p = r.privileged;
+        self.sim_s += t.elapsed().as_secs_f64();
+        self.actions.push(action);
+        let stop = (action == Action::Stop).then_some(StopPlace {
+            distance_m: p.euclidean_to_viewpoint,
+            yaw_error: p.viewpoint_yaw_error,
+        });
+        let before = self.score;
+        let done = r.done || self.actions.len() >= task.budget_steps as usize;
+        if !r.done {
+            self.perceive(task)?;
+        }
+        let reward = step_reward(
+            task,
+            (self.distance, p.geodesic_to_viewpoint),
+            (before, self.score),
+            stop,
+        );
+        self.distance = p.geodesic_to_viewpoint;
+        self.episode_return += reward;
+        Ok(StepInfo {
+            reward,
+            done,
+            episode: done.then_some(EpisodeStats {
+                episode_return: self.episode_return,
+                success: stop.is_some_and(|s| stop_succeeds(task, s)),
+                steps: self.actions.len() as u32,
+            }),
+        })
+    }
+}
+
+/// The ground-truth target mask of the current frame: the candidates' pixels, sorted.
+fn target_mask(env: &Env) -> Vec<u32> {
+    let Some(gt) = env.ground_truth() else {
+        return Vec::new();
+    };
+    gt.instances
+        .data
+        .iter()
+        .enumerate()
+        .filter(|(_, id)| gt.candidates.contains(id))
+        .map(|(i, _)| i as u32)
+        .collect()
+}
+
+/// Places the agent 0.5-3 m from a random candidate, facing it within `random_heading_deg`,
+/// on a pose from which the target is in view (the last of the tries when none is).
+fn place_randomly(
+    env: &mut Env,
+    task: &LastMileTaskConfig,
+    rng: &mut ChaCha8Rng,
+) -> TrainResult<()> {
+    let spread = task.random_heading_deg.to_radians();
+    for _ in 0..RANDOM_TRIES {
+        let (geometry, home) = (env.geometry().expect("running"), env.home().expect("running"));
+        let o = geometry.candidates[rng.random_range(0..geometry.candidates.len())];
+        let centre = home.objects[o].center.truncate();
+        let r = rng.random_range(task.random_min_m..=task.random_max_m);
+        let p = centre + Vec2::from_angle(rng.random_range(0.0..std::f32::consts::TAU)) * r;
+        if !home.nav.is_navigable(p) || !geometry.field.distance_at(p).is_finite() {
+            continue;
+        }
+        let to = centre - p;
+        let yaw = to.y.atan2(to.x) + rng.random_range(-spread..=spread);
+        env.place(Pose2 { x: p.x, y: p.y, yaw })?;
+        if env.privileged().is_some_and(|q| q.target_coverage > 0.0) {
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
+impl VecEnv for LastMileEnvs {
+    fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+
+    fn observe(&mut self, config: &NetConfig, obs: &mut ObsBatch) -> TrainResult<()> {
+        let slots = obs.slots_mut(config);
+        self.slots.par_iter_mut().zip(slots).for_each(|(s, slot)| {
+            let t = Instant::now();
+            let observation = s.env.observation().expect("a running episode");
+            let percept = Percept {
+                observation,
+                detections: &s.detections,
+            };
+            encode(config, &percept, &s.vocabulary, s.history, s.map.as_ref(), slot);
+            s.perception_s += t.elapsed().as_secs_f64();
+        });
+        Ok(())
+    }
+
+    fn step(&mut self, actions: &[Action], out: &mut [StepInfo]) -> TrainResult<()> {
+        let shared = self.shared.clone();
+        let infos: Vec<TrainResult<StepInfo>> = self
+            .slots
+            .par_iter_mut()
+            .zip(actions)
+            .map(|(s, &a)| s.act(a, &shared.task))
+            .collect();
+        let mut restarts = Vec::new();
+        for (i, (info, o)) in infos.into_iter().zip(out.iter_mut()).enumerate() {
+            *o = info?;
+            if o.done {
+                restarts.push((i, self.next_start));
+                self.next_start += 1;
+            }
+        }
+        let mut starting: Vec<(&mut Slot, u64)> = Vec::with_capacity(restarts.len());
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            if let Some(&(_, j)) = restarts.iter().find(|(r, _)| *r == i) {
+                starting.push((s, j));
+            }
+        }
+        starting
+            .into_par_iter()
+            .try_for_each(|(s, j)| s.begin(&shared, j))
+    }
+
+    fn snapshot(&self) -> serde_json::Value {
+        let envs: Vec<serde_json::Value> = self
+            .slots
+            .iter()
+            .map(|s| {
+                serde_json::json!({
+                    "start": s.start,
+                    "return": s.episode_return,
+                    "actions": s.actions.iter().map(|a| a.index()).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        serde_json::json!({ "next_start": self.next_start, "envs": envs })
+    }
+
+    fn restore(&mut self, snapshot: &serde_json::Value) -> TrainResult<()> {
+        let bad = |m: String| TrainError::Config {
+            field: "last-mile snapshot".into(),
+            message: m,
+        };
+        let next = snapshot["next_start"]
+            .as_u64()
+            .ok_or_else(|| bad("next_start missing".into()))?;
+        let envs = snapshot["envs"]
+            .as_array()
+            .filter(|a| a.len() == self.slots.len())
+            .ok_or_else(|| bad(format!("expected {} environments", self.slots.len())))?;
+        let mut plans = Vec::new();
+        for e in envs {
+            let j = e["start"].as_u64().ok_or_else(|| bad("start missing".into()))?;
+            let ret = e["return"].as_f64().unwrap_or(0.0) as f32;
+            let actions: Vec<Action> = e["actions"]
+                .as_array()
+                .ok_or_else(|| bad("actions missing".into()))?
+                .iter()
+                .map(|a| a.as_u64().and_then(|i| Action::from_index(i as usize)))
+                .collect::<Option<_>>()
+                .ok_or_else(|| bad("bad action index".into()))?;
+            plans.push((j, ret, actions));
+        }
+        let shared = self.shared.clone();
+        self.slots
+            .par_iter_mut()
+            .zip(plans)
+            .try_for_each(|(s, (j, ret, actions))| {
+                s.begin(&shared, j)?;
+                for &a in &actions {
+                    if s.act(a, &shared.task)?.done {
+                        return Err(bad(format!("start {j} ended while replaying")));
+                    }
+                }
+                s.episode_return = ret;
+                Ok(())
+            })?;
+        self.next_start = next;
+        Ok(())
+    }
+
+    fn timings(&self) -> EnvTimings {
+        EnvTimings {
+            sim_s: self.slots.iter().map(|s| s.sim_s).sum(),
+            perception_s: self.slots.iter().map(|s| s.perception_s).sum(),
+        }
+    }
+}
+
+impl LabelSource for LastMileEnvs {
+    fn expert_actions(&self, out: &mut [Action]) -> bool {
+        if self.slots.iter().any(|s| !s.expert) {
+            return false;
+        }
+        for (a, s) in out.iter_mut().zip(&self.slots) {
+            *a = s.expert_action;
+        }
+        true
+    }
+
+    fn stop_successes(&self, out: &mut [bool]) -> bool {
+        let task = &self.shared.task;
+        for (o, s) in out.iter_mut().zip(&self.slots) {
+            *o = s.env.privileged().is_some_and(|p| {
+                stop_succeeds(
+                    task,
+                    StopPlace {
+                        distance_m: p.euclidean_to_viewpoint,
+                        yaw_error: p.viewpoint_yaw_error,
+                    },
+                )
+            });
+        }
+        true
+    }
+
+    fn release_expert(&mut self) {
+        for s in &mut self.slots {
+            s.expert = false;
+        }
+    }
+}

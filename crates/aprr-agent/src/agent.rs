@@ -40,6 +40,13 @@ pub trait Agent: Send {
         None
     }
 
+    /// The distance (m) from the agent to the nearest target it has confirmed (Rule*: the target
+    /// object seen on a start receptacle in enough frames), when it has one and keeps track of
+    /// such a thing (the last mile's early hand-over).
+    fn confirmed_target_distance(&self) -> Option<f32> {
+        None
+    }
+
     /// Why the agent stopped, when it decided to (e.g. `no_frontier`), for the evaluator's log.
     fn stop_reason(&self) -> Option<&'static str> {
         None

@@ -39,14 +39,34 @@ pub trait LastMile: Agent {
     fn take_over(&mut self, map: Option<&SemanticMap>, turn_deg: f32);
 }
 
+/// When the exploration agent hands over to the last mile.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum HandOver {
+    /// At the exploration agent's STOP (after its own final approach).
+    #[default]
+    Stop,
+    /// As soon as the exploration agent has confirmed the target within
+    /// `confirm_distance_m` (before its final approach; the paper's "replaces the original
+    /// last-mile modules"), or at its STOP if that comes first.
+    Confirmed,
+}
+
 /// Parameters of the last mile shared by every kind (`[last_mile]` of an eval).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LastMileConfig {
     /// Turn angle in the last mile, degrees (alpha: 15, the paper's best; 30 in its ablation).
     pub turn_deg: f32,
-    /// Steps the last mile may take before it must stop (the episode's 800 still holds) (ours: 100).
+    /// Steps the last mile may take; at the last one the evaluator stops the robot where it is
+    /// (the episode's 800 still holds) (ours: 100, the training budget).
     pub max_steps: u32,
+    /// When the exploration agent hands over (`stop`).
+    pub hand_over: HandOver,
+    /// With `hand_over = confirmed`: the distance to the confirmed target at which the last
+    /// mile takes over, m (2.0).
+    pub confirm_distance_m: f32,
 }
 
 impl Default for LastMileConfig {
@@ -54,6 +74,8 @@ impl Default for LastMileConfig {
         Self {
             turn_deg: 15.0,
             max_steps: 100,
+            hand_over: HandOver::Stop,
+            confirm_distance_m: 2.0,
         }
     }
 }
@@ -62,6 +84,12 @@ impl LastMileConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), aprr_config::RangeError> {
         aprr_config::check_f32("last_mile.turn_deg", self.turn_deg, 1.0, 180.0)?;
-        aprr_config::check_count("last_mile.max_steps", self.max_steps, 1, 800)
+        aprr_config::check_count("last_mile.max_steps", self.max_steps, 1, 800)?;
+        aprr_config::check_f32(
+            "last_mile.confirm_distance_m",
+            self.confirm_distance_m,
+            0.1,
+            20.0,
+        )
     }
 }

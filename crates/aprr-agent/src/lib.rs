@@ -14,6 +14,6 @@ pub use agent::{Agent, AgentKind, Percept};
 pub use fbe::{FbeAgent, fbe_agent};
 pub use goal_cells::{object_on_start_receptacle, start_receptacles_not_close};
 pub use greedy_last_mile::{GreedyConfig, GreedyLastMile};
-pub use last_mile::{LastMile, LastMileConfig, LastMileKind};
+pub use last_mile::{HandOver, LastMile, LastMileConfig, LastMileKind};
 pub use rule_agent::{RuleAgent, RuleConfig};
 pub use stop_rule::heading_error_to;

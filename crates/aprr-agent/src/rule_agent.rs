@@ -458,6 +458,20 @@ impl RuleAgent {
 }
 
 impl Agent for RuleAgent {
+    fn confirmed_target_distance(&self) -> Option<f32> {
+        let reach = (self.config.on_receptacle_m / self.config.map.cell_m).round() as usize;
+        let mut cells = Vec::new();
+        object_on_start_receptacle(&self.map, reach, self.config.min_object_frames, &mut cells);
+        let g = self.map.geometry();
+        let pose = self.map.pose();
+        let here = glam::Vec2::new(pose.x, pose.y);
+        cells
+            .into_iter()
+            .filter(|&k| self.blacklist[k] == 0)
+            .map(|k| (g.center(k / g.cols, k % g.cols) - here).length())
+            .min_by(f32::total_cmp)
+    }
+
     fn semantic_map(&self) -> Option<&SemanticMap> {
         Some(&self.map)
     }

@@ -2,7 +2,7 @@
 
 use crate::cmd_episodes::{load_config, split_episodes};
 use anyhow::{Context, Result};
-use aprr_agent::{AgentKind, GreedyConfig, LastMileConfig, LastMileKind, RuleConfig};
+use aprr_agent::{AgentKind, GreedyConfig, HandOver, LastMileConfig, LastMileKind, RuleConfig};
 use aprr_eval::{EvalConfig, PerceptionConfig, evaluate, markdown_table};
 use aprr_perception::PerceptionMode;
 use aprr_sim::HomeLibrary;
@@ -87,6 +87,14 @@ pub struct Args {
     /// Turn angle in the last mile, degrees (alpha: 15, the paper's best; 30 in its ablation).
     #[arg(long)]
     last_mile_turn_deg: Option<f32>,
+    /// When the exploration agent hands over to the last mile: at its STOP, or as soon as it
+    /// has confirmed the target within --last-mile-confirm-m (before its own final approach).
+    #[arg(long, value_enum)]
+    last_mile_hand_over: Option<HandOver>,
+    /// With `--last-mile-hand-over confirmed`: the distance (m) to the confirmed target at which
+    /// the last mile takes over (2.0).
+    #[arg(long)]
+    last_mile_confirm_m: Option<f32>,
     /// The learned last mile's checkpoint, for `--last-mile learned` (default: the shipped
     /// models/last_mile.safetensors).
     #[arg(long)]
@@ -153,6 +161,12 @@ pub fn run(a: Args) -> Result<()> {
     let mut last_mile_config = LastMileConfig::default();
     if let Some(t) = a.last_mile_turn_deg {
         last_mile_config.turn_deg = t;
+    }
+    if let Some(h) = a.last_mile_hand_over {
+        last_mile_config.hand_over = h;
+    }
+    if let Some(d) = a.last_mile_confirm_m {
+        last_mile_config.confirm_distance_m = d;
     }
     last_mile_config.validate()?;
     let config = EvalConfig {

@@ -1,5 +1,5 @@
 //! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench,
-//! calibrate-detector, collect).
+//! calibrate-detector, collect, compare).
 
 mod alloc_counter;
 mod bench_map;
@@ -8,6 +8,7 @@ mod calibration_plot;
 mod cmd_bench;
 mod cmd_calibrate;
 mod cmd_collect;
+mod cmd_compare;
 mod cmd_curve;
 mod cmd_episodes;
 mod cmd_eval;
@@ -46,6 +47,8 @@ enum Command {
     Eval(Box<cmd_eval::Args>),
     /// One markdown table of several evaluation runs.
     Table(cmd_table::Args),
+    /// Two runs on the same episodes: differences with paired bootstrap intervals, McNemar
+    Compare(cmd_compare::Args),
     /// Speed benchmarks.
     Bench(cmd_bench::Args),
     /// Precision, recall and false positives of the simulated detector against its threshold.
@@ -75,6 +78,7 @@ fn main() -> Result<()> {
         Command::RenderMap(a) => cmd_render_map::run(a),
         Command::Eval(a) => cmd_eval::run(*a),
         Command::Table(a) => cmd_table::run(a),
+        Command::Compare(a) => cmd_compare::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
         Command::Collect(a) => cmd_collect::run(a),

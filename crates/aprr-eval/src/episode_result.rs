@@ -54,16 +54,27 @@ pub struct ExplorationStop {
     pub success_if_stopped: bool,
     /// And with the orientation criterion too.
     pub oriented_if_stopped: bool,
+    /// It handed over on confirming the target nearby, before its own STOP
+    /// (`last_mile.hand_over = confirmed`); false at its STOP.
+    #[serde(default)]
+    pub confirmed: bool,
 }
 
 impl ExplorationStop {
-    /// The hand-over after `step` steps at `pose`, `latest` being the simulator's last step.
-    pub fn at(step: u32, pose: aprr_types::Pose2, latest: Option<&aprr_sim::Privileged>) -> Self {
+    /// The hand-over after `step` steps at `pose`, `latest` being the simulator's state there;
+    /// `confirmed` when it came before the exploration agent's STOP.
+    pub fn at(
+        step: u32,
+        pose: aprr_types::Pose2,
+        latest: Option<&aprr_sim::Privileged>,
+        confirmed: bool,
+    ) -> Self {
         Self {
             step,
             pose: [pose.x, pose.y, pose.yaw],
             success_if_stopped: latest.is_some_and(|p| p.success_if_stopped),
             oriented_if_stopped: latest.is_some_and(|p| p.oriented_if_stopped),
+            confirmed,
         }
     }
 }

@@ -87,12 +87,18 @@ pub struct EvalConfig {
     pub last_mile_actions: ActionSelection,
 }
 
-/// The agent's display name (as in the paper's tables).
-fn agent_name(kind: AgentKind) -> &'static str {
-    match kind {
+/// The method's display name (as in the paper's tables: `Rule*`, `Rule* + L-M`; ours
+/// `Rule* + greedy L-M`).
+fn agent_name(config: &EvalConfig) -> String {
+    let agent = match config.agent {
         AgentKind::Fbe => "FBE",
         AgentKind::Rule => "Rule*",
         AgentKind::Rl => "RL*",
+    };
+    match config.last_mile {
+        LastMileKind::None => agent.to_string(),
+        LastMileKind::Learned => format!("{agent} + L-M"),
+        LastMileKind::GreedyConfidence => format!("{agent} + greedy L-M"),
     }
 }
 
@@ -375,7 +381,7 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
                 // No terminal (a batch job): a plain line now and then shows it is alive.
                 eprintln!(
                     "{} + {}: {finished}/{} episodes, {:.0} s",
-                    agent_name(config.agent),
+                    agent_name(config),
                     config.perception.mode.name(),
                     episodes.len(),
                     started.elapsed().as_secs_f64()
@@ -394,7 +400,7 @@ pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalR
     done.retain(|r| requested.contains(&r.episode));
     done.sort_by_key(|r| r.episode);
     let mut summary = summarize(
-        agent_name(config.agent),
+        &agent_name(config),
         config.perception.mode.name(),
         split,
         &done,
@@ -449,7 +455,7 @@ fn progress_bar(config: &EvalConfig, total: u64, done: u64) -> ProgressBar {
     );
     bar.set_message(format!(
         "{} + {}",
-        agent_name(config.agent),
+        agent_name(config),
         config.perception.mode.name()
     ));
     bar.set_position(done);

@@ -6,6 +6,7 @@ mod episode_result;
 mod error;
 mod evaluation;
 mod metrics;
+mod paired;
 mod report;
 mod run_episode;
 mod run_manifest;
@@ -16,6 +17,10 @@ pub use episode_result::{EpisodeResult, ExplorationStop};
 pub use error::{EvalError, EvalResult};
 pub use evaluation::{EvalConfig, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};
+pub use paired::{
+    BOOTSTRAP_RESAMPLES, McNemar, PairedDifference, match_episodes, mcnemar, paired_bootstrap,
+    percentile,
+};
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
 pub use run_episode::{LastMileRun, Trajectory, run_episode, run_episode_observed};

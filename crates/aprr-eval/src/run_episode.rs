@@ -3,7 +3,7 @@
 use crate::episode_result::{EpisodeResult, ExplorationStop};
 use crate::error::EvalResult;
 use crate::metrics::EpisodeMetrics;
-use aprr_agent::{Agent, LastMile, LastMileConfig, Percept};
+use aprr_agent::{Agent, HandOver, LastMile, LastMileConfig, Percept};
 use aprr_perception::{Detections, Vocabulary};
 use aprr_sim::{EndReason, Env, Episode};
 use aprr_sim_perception::{SimFrame, SimPerception};
@@ -83,7 +83,7 @@ pub fn run_episode_observed(
     let mut first_stoppable_step = None;
     let mut step = 0u32;
     let mut handed_over: Option<ExplorationStop> = None;
-    let mut latest: Option<aprr_sim::Privileged> = None;
+    let (mut last_mile_steps, mut budget_spent) = (0u32, false);
     if let Some(lm) = last_mile.as_mut() {
         lm.agent.reset(episode.goal);
     }
@@ -102,13 +102,22 @@ pub fn run_episode_observed(
                 (Some(lm), true) => (lm.agent.act(&percept), false),
                 (lm, _) => {
                     let a = agent.act(&percept);
-                    (a, a == Action::Stop && lm.is_some())
+                    let hands_over = lm
+                        .as_ref()
+                        .is_some_and(|lm| a == Action::Stop || confirmed_near(&*agent, lm));
+                    (a, hands_over)
                 }
             }
         };
         if hand_over && let Some(lm) = last_mile.as_mut() {
             let pose = *trajectory.poses.last().expect("start pose");
-            handed_over = Some(ExplorationStop::at(step - 1, pose, latest.as_ref()));
+            let confirmed = action != Action::Stop;
+            handed_over = Some(ExplorationStop::at(
+                step - 1,
+                pose,
+                env.privileged().as_ref(),
+                confirmed,
+            ));
             env.set_turn_angle_deg(lm.config.turn_deg);
             lm.agent.take_over(agent.semantic_map(), lm.config.turn_deg);
             let obs = env.observation().expect("reset sets an observation");
@@ -116,6 +125,14 @@ pub fn run_episode_observed(
                 observation: obs,
                 detections: &detections,
             });
+        }
+        if let Some(lm) = last_mile.as_ref().filter(|_| handed_over.is_some()) {
+            last_mile_steps += 1;
+            if last_mile_steps >= lm.config.max_steps && action != Action::Stop {
+                // The last mile's budget is spent: the robot stops where it is.
+                action = Action::Stop;
+                budget_spent = true;
+            }
         }
         let before = *trajectory.poses.last().expect("start pose");
         let r = env.step(action)?;
@@ -131,13 +148,15 @@ pub fn run_episode_observed(
             }
             trajectory.frames.push(r.observation.rgb.clone());
         }
-        latest = Some(p);
         if r.done {
             break p;
         }
     };
     let m = EpisodeMetrics::from_final(&last, shortest, path, &env.config().episode);
     let end_reason = match (last.end, &last_mile, handed_over.is_some()) {
+        (Some(EndReason::Stop), Some(_), true) if budget_spent => {
+            "stop:last_mile:budget".to_string()
+        }
         (Some(EndReason::Stop), Some(lm), true) => format!(
             "stop:last_mile:{}",
             lm.agent.stop_reason().unwrap_or("agent")
@@ -163,4 +182,13 @@ pub fn run_episode_observed(
         wall_s: t0.elapsed().as_secs_f64(),
     };
     Ok((result, trajectory))
+}
+
+/// Whether the exploration agent has confirmed the target within the last mile's hand-over
+/// distance (with `hand_over = confirmed`).
+fn confirmed_near(agent: &dyn Agent, lm: &LastMileRun<'_>) -> bool {
+    lm.config.hand_over == HandOver::Confirmed
+        && agent
+            .confirmed_target_distance()
+            .is_some_and(|d| d <= lm.config.confirm_distance_m)
 }

@@ -6,7 +6,8 @@
 mod common;
 
 use aprr_agent::{
-    Agent, GreedyConfig, GreedyLastMile, LastMile, LastMileConfig, Percept, RuleAgent, RuleConfig,
+    Agent, GreedyConfig, GreedyLastMile, HandOver, LastMile, LastMileConfig, Percept, RuleAgent,
+    RuleConfig,
 };
 use aprr_eval::{LastMileRun, run_episode, run_episode_observed};
 use aprr_map::SemanticMap;
@@ -85,6 +86,7 @@ fn the_last_mile_takes_over_at_the_exploration_stop() {
     let config = LastMileConfig {
         turn_deg: 15.0,
         max_steps: 100,
+        ..LastMileConfig::default()
     };
     let run = Some(LastMileRun {
         agent: &mut probe,
@@ -171,4 +173,65 @@ fn greedy_confidence_keeps_a_successful_stop_successful_here() {
     assert!(r.exploration_stop.is_some());
     assert!(r.end_reason.starts_with("stop:last_mile:"), "{r:?}");
     assert!(r.metrics.success, "{r:?}");
+}
+
+/// Runs Rule* in the room followed by `probe` with `config`.
+fn with_probe(probe: &mut Probe, config: &LastMileConfig) -> aprr_eval::EpisodeResult {
+    let (mut env, episode) = room(800);
+    let mut explorer = RuleAgent::new(RuleConfig::default()).unwrap();
+    let run = Some(LastMileRun {
+        agent: probe,
+        config,
+    });
+    run_episode_observed(
+        &mut env,
+        &mut GtDetector::new(),
+        &mut explorer,
+        run,
+        &episode,
+        0,
+        &mut |_, _| Ok(()),
+    )
+    .unwrap()
+    .0
+}
+
+/// After `max_steps` last-mile steps the evaluator stops the robot where it is.
+#[test]
+fn the_last_mile_budget_ends_in_a_stop() {
+    let mut probe = Probe {
+        turns: 1000,
+        ..Default::default()
+    };
+    let config = LastMileConfig {
+        max_steps: 7,
+        ..LastMileConfig::default()
+    };
+    let r = with_probe(&mut probe, &config);
+    let stop = r.exploration_stop.unwrap();
+    assert_eq!(r.steps, stop.step + 7);
+    assert_eq!(r.end_reason, "stop:last_mile:budget");
+    assert_eq!(probe.acted, 7);
+}
+
+/// With `hand_over = confirmed` the last mile takes over as soon as Rule* has confirmed the
+/// target within the distance: before its own STOP, and the farther the distance the sooner.
+#[test]
+fn a_confirmed_target_hands_over_before_the_exploration_stop() {
+    let at = |hand_over, confirm_distance_m| {
+        let mut probe = Probe::default();
+        let config = LastMileConfig {
+            hand_over,
+            confirm_distance_m,
+            ..LastMileConfig::default()
+        };
+        with_probe(&mut probe, &config).exploration_stop.unwrap()
+    };
+    let at_stop = at(HandOver::Stop, 2.0);
+    assert!(!at_stop.confirmed);
+    let near = at(HandOver::Confirmed, 2.0);
+    let far = at(HandOver::Confirmed, 10.0);
+    assert!(near.confirmed && far.confirmed, "{near:?} {far:?}");
+    assert!(near.step < at_stop.step, "{near:?} vs {at_stop:?}");
+    assert!(far.step <= near.step, "{far:?} vs {near:?}");
 }

@@ -24,8 +24,8 @@ pub use checkpoint::{
 pub use error::{PolicyError, PolicyResult};
 pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, encode_fields};
 pub use net_config::{
-    DETECTION_INPUTS,
-    ACTIONS, EGOMOTION_INPUTS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig, POSE_INPUTS,
+    ACTIONS, DETECTION_INPUTS, EGOMOTION_INPUTS, IMAGE_CHANNELS, MAP_CHANNELS, NetConfig,
+    POSE_INPUTS,
 };
 pub use obs_batch::{ObsBatch, ObsSlot, StepHistory, detection_inputs, encode};
 pub use policy::{Policy, PolicyState, PolicyStep};

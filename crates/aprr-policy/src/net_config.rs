@@ -111,7 +111,11 @@ impl NetConfig {
     /// plus 3 with the map fields.
     pub fn pose_len(&self) -> usize {
         self.detection_offset()
-            + if self.detection_inputs { DETECTION_INPUTS } else { 0 }
+            + if self.detection_inputs {
+                DETECTION_INPUTS
+            } else {
+                0
+            }
             + if self.map_fields { FIELD_INPUTS } else { 0 }
     }
 

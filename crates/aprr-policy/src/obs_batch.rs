@@ -238,7 +238,10 @@ pub fn encode(
 /// The detector's view of the target object: the best confidence, sqrt of the target masks'
 /// share of the frame, the best detection's box centre in [-1, 1] and size as shares of the
 /// frame; zeros when it is not detected.
-pub fn detection_inputs(detections: &Detections, vocabulary: &Vocabulary) -> [f32; DETECTION_INPUTS] {
+pub fn detection_inputs(
+    detections: &Detections,
+    vocabulary: &Vocabulary,
+) -> [f32; DETECTION_INPUTS] {
     let targets = || {
         detections
             .items
@@ -248,7 +251,10 @@ pub fn detection_inputs(detections: &Detections, vocabulary: &Vocabulary) -> [f3
     let Some(best) = targets().max_by(|a, b| a.confidence.total_cmp(&b.confidence)) else {
         return [0.0; DETECTION_INPUTS];
     };
-    let (w, h) = (detections.width.max(1) as f32, detections.height.max(1) as f32);
+    let (w, h) = (
+        detections.width.max(1) as f32,
+        detections.height.max(1) as f32,
+    );
     let pixels: usize = targets().map(|d| d.mask.len()).sum();
     let share = (pixels as f32 / (w * h)).min(1.0);
     let [x0, y0, x1, y1] = best.bbox.map(|v| v as f32);

@@ -258,7 +258,10 @@ impl Env {
         if !run.home.nav.is_navigable(Vec2::new(pose.x, pose.y)) {
             return Err(SimError::Episode {
                 episode: run.episode.id.0,
-                message: format!("cannot place the agent at ({}, {}): not navigable", pose.x, pose.y),
+                message: format!(
+                    "cannot place the agent at ({}, {}): not navigable",
+                    pose.x, pose.y
+                ),
             });
         }
         run.pose = Pose2 {

@@ -101,7 +101,16 @@ impl LastMileEnvs {
         });
         let with_expert = config.imitation.env_steps > 0;
         let mut slots = (0..config.num_envs)
-            .map(|j| Slot::new(&library, &c.perception, &c.map, &config.net, j as u64, with_expert))
+            .map(|j| {
+                Slot::new(
+                    &library,
+                    &c.perception,
+                    &c.map,
+                    &config.net,
+                    j as u64,
+                    with_expert,
+                )
+            })
             .collect::<TrainResult<Vec<_>>>()?;
         slots
             .par_iter_mut()
@@ -182,8 +191,7 @@ fn start_seed(j: u64) -> u64 {
 /// What start `j` is: a pool STOP (its index) or a random pose on a fresh train episode.
 fn plan(shared: &Shared, j: u64) -> (ChaCha8Rng, Option<usize>) {
     let mut rng = ChaCha8Rng::seed_from_u64(shared.seed ^ start_seed(j));
-    let from_pool = !shared.pool.is_empty()
-        && rng.random::<f32>() < shared.task.stop_start_share;
+    let from_pool = !shared.pool.is_empty() && rng.random::<f32>() < shared.task.stop_start_share;
     let index = from_pool.then(|| rng.random_range(0..shared.pool.len()));
     (rng, index)
 }
@@ -254,7 +262,10 @@ impl Slot {
         self.episode_return = 0.0;
         self.vocabulary = Vocabulary::for_goal(goal);
         self.detector.reset(start_seed(j));
-        self.distance = self.env.privileged().map_or(0.0, |p| p.geodesic_to_viewpoint);
+        self.distance = self
+            .env
+            .privileged()
+            .map_or(0.0, |p| p.geodesic_to_viewpoint);
         self.perceive(&shared.task)?;
         Ok(())
     }
@@ -343,7 +354,10 @@ fn place_randomly(
 ) -> TrainResult<()> {
     let spread = task.random_heading_deg.to_radians();
     for _ in 0..RANDOM_TRIES {
-        let (geometry, home) = (env.geometry().expect("running"), env.home().expect("running"));
+        let (geometry, home) = (
+            env.geometry().expect("running"),
+            env.home().expect("running"),
+        );
         let o = geometry.candidates[rng.random_range(0..geometry.candidates.len())];
         let centre = home.objects[o].center.truncate();
         let r = rng.random_range(task.random_min_m..=task.random_max_m);
@@ -353,7 +367,11 @@ fn place_randomly(
         }
         let to = centre - p;
         let yaw = to.y.atan2(to.x) + rng.random_range(-spread..=spread);
-        env.place(Pose2 { x: p.x, y: p.y, yaw })?;
+        env.place(Pose2 {
+            x: p.x,
+            y: p.y,
+            yaw,
+        })?;
         if env.privileged().is_some_and(|q| q.target_coverage > 0.0) {
             return Ok(());
         }
@@ -375,7 +393,14 @@ impl VecEnv for LastMileEnvs {
                 observation,
                 detections: &s.detections,
             };
-            encode(config, &percept, &s.vocabulary, s.history, s.map.as_ref(), slot);
+            encode(
+                config,
+                &percept,
+                &s.vocabulary,
+                s.history,
+                s.map.as_ref(),
+                slot,
+            );
             s.perception_s += t.elapsed().as_secs_f64();
         });
         Ok(())
@@ -437,7 +462,9 @@ impl VecEnv for LastMileEnvs {
             .ok_or_else(|| bad(format!("expected {} environments", self.slots.len())))?;
         let mut plans = Vec::new();
         for e in envs {
-            let j = e["start"].as_u64().ok_or_else(|| bad("start missing".into()))?;
+            let j = e["start"]
+                .as_u64()
+                .ok_or_else(|| bad("start missing".into()))?;
             let ret = e["return"].as_f64().unwrap_or(0.0) as f32;
             let actions: Vec<Action> = e["actions"]
                 .as_array()

@@ -31,7 +31,10 @@ pub fn perception_score(
         .iter()
         .filter(|d| vocabulary.role(d.category) == Some(GoalRole::Object))
         .collect();
-    let mut mask: Vec<u32> = targets.iter().flat_map(|d| d.mask.iter().copied()).collect();
+    let mut mask: Vec<u32> = targets
+        .iter()
+        .flat_map(|d| d.mask.iter().copied())
+        .collect();
     mask.sort_unstable();
     mask.dedup();
     let width = detections.width;
@@ -141,7 +144,10 @@ mod tests {
         assert!(!stop_succeeds(&c, far), "0.1 m is not within 0.1 m");
         let r = step_reward(&c, (2.0, 2.25), (after, before), None);
         assert!(close(r, -0.005 - 0.125 + 0.2 * (-1.0 - 1.0 + 1.0)), "{r}");
-        assert!(close(step_reward(&c, (1.0, 1.0), (before, before), None), -0.005));
+        assert!(close(
+            step_reward(&c, (1.0, 1.0), (before, before), None),
+            -0.005
+        ));
     }
 
     /// Hand-computed IoUs on a 4-wide frame: detected pixels {1, 2, 5} (two target detections,

@@ -68,14 +68,39 @@ impl LastMileTaskConfig {
         use aprr_config::{check_count, check_f32};
         check_count("last_mile.budget_steps", self.budget_steps, 1, 800)?;
         check_f32("last_mile.turn_deg", self.turn_deg, 1.0, 180.0)?;
-        check_f32("last_mile.stop_start_share", self.stop_start_share, 0.0, 1.0)?;
+        check_f32(
+            "last_mile.stop_start_share",
+            self.stop_start_share,
+            0.0,
+            1.0,
+        )?;
         check_count("last_mile.stop_episodes", self.stop_episodes, 0, 100_000)?;
         check_f32("last_mile.random_min_m", self.random_min_m, 0.0, 10.0)?;
-        check_f32("last_mile.random_max_m", self.random_max_m, self.random_min_m, 10.0)?;
-        check_f32("last_mile.random_heading_deg", self.random_heading_deg, 0.0, 180.0)?;
+        check_f32(
+            "last_mile.random_max_m",
+            self.random_max_m,
+            self.random_min_m,
+            10.0,
+        )?;
+        check_f32(
+            "last_mile.random_heading_deg",
+            self.random_heading_deg,
+            0.0,
+            180.0,
+        )?;
         check_f32("last_mile.slack_reward", self.slack_reward, -100.0, 100.0)?;
-        check_f32("last_mile.distance_weight", self.distance_weight, -100.0, 100.0)?;
-        check_f32("last_mile.perception_weight", self.perception_weight, -100.0, 100.0)?;
+        check_f32(
+            "last_mile.distance_weight",
+            self.distance_weight,
+            -100.0,
+            100.0,
+        )?;
+        check_f32(
+            "last_mile.perception_weight",
+            self.perception_weight,
+            -100.0,
+            100.0,
+        )?;
         check_f32("last_mile.stop_reward", self.stop_reward, -1000.0, 1000.0)?;
         check_f32("last_mile.stop_penalty", self.stop_penalty, -1000.0, 1000.0)?;
         check_f32("last_mile.stop_distance_m", self.stop_distance_m, 0.01, 5.0)?;

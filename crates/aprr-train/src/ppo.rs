@@ -2,7 +2,8 @@
 //! come from the trainer; here, `epochs` passes over minibatches of whole environment sequences
 //! (the LSTM re-run from the rollout's initial state, zeroed at episode starts), each with
 //! advantages normalised per minibatch, the clipped surrogate + value + entropy loss, global-norm
-//! clipping and an Adam step.
+//! clipping and an Adam step; with `ppo.target_kl`, no further epoch once an epoch's last
+//! minibatch moved the policy farther than that (CleanRL's `target_kl`).
 
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss};
 use crate::rollout::gather;
@@ -80,37 +81,41 @@ impl<E: VecEnv> TrainingPhase<E> for Ppo {
             entropy: p.entropy_coef,
             clip_value: p.clip_value_loss,
         };
-        let means = t.epochs(|t, envs| {
-            // Forward: the minibatch's sequences from the rollout's initial LSTM state.
-            let (out, index) = t.forward_sequences(envs);
-            // Advantages, normalised per minibatch.
-            let mut adv = gather(advantages, &index);
-            if normalize {
-                normalize_advantages(&mut adv);
-            }
-            // Losses: clipped surrogate, (clipped) value, entropy bonus.
-            let r = &t.rollout;
-            let (actions, old_logp) = (gather(&r.actions, &index), gather(&r.logp, &index));
-            let (old_values, returns) = (gather(&r.values, &index), gather(returns, &index));
-            let targets = LossTargets {
-                actions: &actions,
-                old_logp: &old_logp,
-                old_values: &old_values,
-                advantages: &adv,
-                returns: &returns,
-            };
-            let loss = ppo_loss(out.logits, out.values, &targets, &coefficients);
-            // Backward, global-norm clip, Adam step.
-            let norm = t.gradient_step(loss.total.clone());
-            [
-                loss.policy,
-                loss.value,
-                loss.entropy,
-                loss.approx_kl,
-                loss.clipfrac,
-                norm,
-            ]
-        });
+        let target_kl = p.target_kl;
+        let means = t.epochs_until(
+            |t, envs| {
+                // Forward: the minibatch's sequences from the rollout's initial LSTM state.
+                let (out, index) = t.forward_sequences(envs);
+                // Advantages, normalised per minibatch.
+                let mut adv = gather(advantages, &index);
+                if normalize {
+                    normalize_advantages(&mut adv);
+                }
+                // Losses: clipped surrogate, (clipped) value, entropy bonus.
+                let r = &t.rollout;
+                let (actions, old_logp) = (gather(&r.actions, &index), gather(&r.logp, &index));
+                let (old_values, returns) = (gather(&r.values, &index), gather(returns, &index));
+                let targets = LossTargets {
+                    actions: &actions,
+                    old_logp: &old_logp,
+                    old_values: &old_values,
+                    advantages: &adv,
+                    returns: &returns,
+                };
+                let loss = ppo_loss(out.logits, out.values, &targets, &coefficients);
+                // Backward, global-norm clip, Adam step.
+                let norm = t.gradient_step(loss.total.clone());
+                [
+                    loss.policy,
+                    loss.value,
+                    loss.entropy,
+                    loss.approx_kl,
+                    loss.clipfrac,
+                    norm,
+                ]
+            },
+            |last| target_kl > 0.0 && last[3] > target_kl,
+        );
         PpoStats::from_means(means).write_into(m);
     }
 }

@@ -4,8 +4,8 @@
 //! A file may name a `base` config and hold only what it changes (`aprr-config`).
 
 use crate::error::{TrainError, TrainResult};
-use aprr_perception::PerceptionMode;
 use crate::last_mile_task::LastMileTaskConfig;
+use aprr_perception::PerceptionMode;
 use aprr_policy::NetConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -79,6 +79,9 @@ pub struct PpoConfig {
     pub clip_value_loss: bool,
     /// Normalise advantages per minibatch (CleanRL: true).
     pub normalize_advantages: bool,
+    /// Stop an update's epochs once an epoch ends with an approximate KL above this (CleanRL's
+    /// `target_kl`; 0 = off, DD-PPO's setting) (0).
+    pub target_kl: f32,
 }
 
 /// Behaviour cloning / DAgger from Rule* (ours, not the paper's RL*).
@@ -186,6 +189,7 @@ impl Default for PpoConfig {
             gae_lambda: 0.95,
             clip_value_loss: true,
             normalize_advantages: true,
+            target_kl: 0.0,
         }
     }
 }
@@ -314,6 +318,7 @@ impl TrainConfig {
         check_f32("ppo.entropy_coef", p.entropy_coef, 0.0, 10.0).map_err(range)?;
         check_f32("ppo.gamma", p.gamma, 0.0, 1.0).map_err(range)?;
         check_f32("ppo.gae_lambda", p.gae_lambda, 0.0, 1.0).map_err(range)?;
+        check_f32("ppo.target_kl", p.target_kl, 0.0, 10.0).map_err(range)?;
         self.validate_imitation()?;
         self.validate_stop_head()?;
         let t = &self.task;

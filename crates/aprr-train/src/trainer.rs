@@ -286,7 +286,17 @@ impl<E: VecEnv> Trainer<E> {
     /// reshuffled every epoch) and returns the means of its `K` statistics.
     pub(crate) fn epochs<const K: usize>(
         &mut self,
+        step: impl FnMut(&mut Self, &[usize]) -> [f32; K],
+    ) -> [f32; K] {
+        self.epochs_until(step, |_| false)
+    }
+
+    /// As [`epochs`](Self::epochs), ending after the first epoch whose last minibatch's
+    /// statistics satisfy `enough` (CleanRL's target-KL check).
+    pub(crate) fn epochs_until<const K: usize>(
+        &mut self,
         mut step: impl FnMut(&mut Self, &[usize]) -> [f32; K],
+        enough: impl Fn(&[f32; K]) -> bool,
     ) -> [f32; K] {
         let n = self.rollout.envs;
         let per = n / self.config.optimizer.minibatches;
@@ -295,10 +305,14 @@ impl<E: VecEnv> Trainer<E> {
         let mut count = 0.0f32;
         for _ in 0..self.config.optimizer.epochs {
             order.shuffle(&mut self.rng);
+            let mut last = [0.0f32; K];
             for envs in order.clone().chunks(per) {
-                let stats = step(self, envs);
-                sums.iter_mut().zip(stats).for_each(|(s, v)| *s += v);
+                last = step(self, envs);
+                sums.iter_mut().zip(last).for_each(|(s, v)| *s += v);
                 count += 1.0;
+            }
+            if enough(&last) {
+                break;
             }
         }
         sums.map(|s| s / count)

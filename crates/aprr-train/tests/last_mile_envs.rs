@@ -1,0 +1,123 @@
+//! The last-mile training task: its starts, its teacher, its episode ends and its resumability.
+
+use aprr_perception::PerceptionMode;
+use aprr_policy::{NetConfig, ObsBatch};
+use aprr_train::{
+    ImitationConfig, LabelSource, LastMileEnvs, LastMileTaskConfig, OptimizerConfig, StepInfo,
+    TaskConfig, TaskKind, TrainConfig, VecEnv,
+};
+use aprr_types::Action;
+
+fn config(stop_start_share: f32) -> TrainConfig {
+    TrainConfig {
+        num_envs: 2,
+        optimizer: OptimizerConfig {
+            minibatches: 1,
+            ..Default::default()
+        },
+        imitation: ImitationConfig {
+            env_steps: 1,
+            ..Default::default()
+        },
+        net: NetConfig {
+            map_size: 16,
+            map_factor: 4,
+            map_egocentric: true,
+            egomotion: true,
+            detection_inputs: true,
+            ..NetConfig::default()
+        },
+        task: TaskConfig {
+            kind: TaskKind::LastMile,
+            perception: PerceptionMode::Gt,
+            ..TaskConfig::default()
+        },
+        last_mile: LastMileTaskConfig {
+            stop_episodes: 6,
+            stop_start_share,
+            ..LastMileTaskConfig::default()
+        },
+        ..TrainConfig::default()
+    }
+}
+
+/// Steps `envs` with the teacher's actions `n` times; the infos of every step.
+fn drive(envs: &mut LastMileEnvs, c: &TrainConfig, n: usize) -> Vec<StepInfo> {
+    let mut obs = ObsBatch::zeros(&c.net, c.num_envs);
+    let mut actions = vec![Action::Stop; c.num_envs];
+    let mut infos = vec![StepInfo::default(); c.num_envs];
+    let mut all = Vec::new();
+    for _ in 0..n {
+        envs.observe(&c.net, &mut obs).unwrap();
+        assert!(envs.expert_actions(&mut actions));
+        envs.step(&actions, &mut infos).unwrap();
+        all.extend_from_slice(&infos);
+    }
+    all
+}
+
+/// The teacher reaches a rewarded STOP (within 0.1 m of a viewpoint, facing it) from most
+/// starts of both kinds, and every episode ends within the budget.
+#[test]
+fn the_teacher_finishes_most_last_miles_within_the_budget() {
+    let c = config(0.5);
+    let mut envs = LastMileEnvs::new(&c).unwrap();
+    assert!(
+        !envs.stop_starts().is_empty(),
+        "Rule* stopped on some of 6 episodes"
+    );
+    let ended: Vec<_> = drive(&mut envs, &c, 400)
+        .into_iter()
+        .filter_map(|i| i.episode)
+        .collect();
+    assert!(ended.len() >= 10, "{} episodes", ended.len());
+    let successes = ended.iter().filter(|e| e.success).count();
+    assert!(
+        successes * 10 >= ended.len() * 7,
+        "{successes} of {} successes",
+        ended.len()
+    );
+    assert!(ended.iter().all(|e| e.steps <= c.last_mile.budget_steps));
+    // A success earns the STOP reward: the return is above it less the steps' slack.
+    for e in ended.iter().filter(|e| e.success) {
+        assert!(e.episode_return > 5.0, "{e:?}");
+    }
+}
+
+/// The same config gives the same starts and rewards; a snapshot restored into fresh
+/// environments continues exactly as the original.
+#[test]
+fn snapshots_restore_the_episodes_exactly() {
+    let c = config(0.5);
+    let mut a = LastMileEnvs::new(&c).unwrap();
+    drive(&mut a, &c, 37);
+    let snapshot = a.snapshot();
+    let mut b = LastMileEnvs::new(&c).unwrap();
+    b.restore(&snapshot).unwrap();
+    assert_eq!(b.snapshot(), snapshot);
+    let (ra, rb) = (drive(&mut a, &c, 60), drive(&mut b, &c, 60));
+    assert_eq!(ra, rb);
+    let mut fresh = LastMileEnvs::new(&c).unwrap();
+    let mut again = LastMileEnvs::new(&c).unwrap();
+    assert_eq!(drive(&mut fresh, &c, 50), drive(&mut again, &c, 50));
+}
+
+/// A STOP at the first step of a random start (0.5-3 m from the candidate) is penalised.
+#[test]
+fn an_early_stop_away_from_the_viewpoints_costs_the_penalty() {
+    let c = config(0.0);
+    let mut envs = LastMileEnvs::new(&c).unwrap();
+    let mut obs = ObsBatch::zeros(&c.net, 2);
+    envs.observe(&c.net, &mut obs).unwrap();
+    let mut infos = vec![StepInfo::default(); 2];
+    envs.step(&[Action::Stop, Action::Stop], &mut infos)
+        .unwrap();
+    for i in &infos {
+        assert!(i.done);
+        let e = i.episode.unwrap();
+        if !e.success {
+            assert!(i.reward < -4.9, "{i:?}");
+        }
+        assert_eq!(e.steps, 1);
+    }
+}

@@ -23,8 +23,11 @@ pub struct Args {
     json: bool,
 }
 
+/// A metric's value for one episode.
+type Metric = fn(&EpisodeResult) -> f64;
+
 /// The compared metrics: name and value of an episode.
-const METRICS: [(&str, fn(&EpisodeResult) -> f64); 6] = [
+const METRICS: [(&str, Metric); 6] = [
     ("SR", |r| f64::from(u8::from(r.metrics.success))),
     ("oriented SR", |r| {
         f64::from(u8::from(r.metrics.oriented_success))

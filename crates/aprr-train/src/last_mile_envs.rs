@@ -16,11 +16,13 @@ use crate::train_config::TrainConfig;
 use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
 use crate::viewpoint_expert::viewpoint_expert_action;
 use aprr_agent::{Agent, Percept, RuleAgent};
-use aprr_map::{MapConfig, SemanticMap};
+use aprr_map::SemanticMap;
 use aprr_perception::{Detections, Vocabulary};
 use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
-use aprr_sim::{EndReason, Env, HomeLibrary, train_episode_prepared};
-use aprr_sim_perception::{PerceptionConfig, SimFrame, SimPerception, make_perception};
+use aprr_sim::{
+    EndReason, Env, Episode, EpisodeGeometry, HomeLibrary, PreparedEpisode, train_episode_prepared,
+};
+use aprr_sim_perception::{SimFrame, SimPerception, make_perception};
 use aprr_types::{Action, Pose2};
 use glam::Vec2;
 use rand::{Rng, SeedableRng};
@@ -49,7 +51,26 @@ struct Shared {
     library: Arc<HomeLibrary>,
     task: LastMileTaskConfig,
     seed: u64,
+    /// Fixed episodes, taken in turn (a hand-built home's); empty: the seed's train stream.
+    episodes: Vec<Episode>,
     pool: Vec<StopStart>,
+}
+
+impl Shared {
+    /// Episode `k` of the run's stream with its home and geometry.
+    fn prepared(&self, k: u64) -> TrainResult<PreparedEpisode> {
+        if self.episodes.is_empty() {
+            return Ok(train_episode_prepared(&self.library, self.seed, k)?);
+        }
+        let episode = self.episodes[(k % self.episodes.len() as u64) as usize];
+        let home = self.library.get(episode.split, episode.home.0)?;
+        let geometry = EpisodeGeometry::for_episode(&home, &episode)?;
+        Ok(PreparedEpisode {
+            episode,
+            home,
+            geometry,
+        })
+    }
 }
 
 struct Slot {
@@ -85,32 +106,54 @@ impl LastMileEnvs {
     pub fn new(config: &TrainConfig) -> TrainResult<Self> {
         let c = Components::read(&config.task)?;
         let library = Arc::new(HomeLibrary::new(c.sim.clone()));
-        let t = Instant::now();
-        let pool = gather_stops(&library, &c, config.seed, config.last_mile.stop_episodes)?;
-        eprintln!(
-            "last mile: {} Rule* STOPs from {} train episodes in {:.0} s",
-            pool.len(),
-            config.last_mile.stop_episodes,
-            t.elapsed().as_secs_f64()
-        );
-        let shared = Arc::new(Shared {
+        Self::build(config, &c, library, Vec::new())
+    }
+
+    /// As [`new`](Self::new) on fixed `episodes` of `library`'s homes (a hand-built one, say),
+    /// taken in turn, instead of the train stream.
+    pub fn on_episodes(
+        config: &TrainConfig,
+        library: Arc<HomeLibrary>,
+        episodes: Vec<Episode>,
+    ) -> TrainResult<Self> {
+        let c = Components::read(&config.task)?;
+        if episodes.is_empty() {
+            return Err(TrainError::Config {
+                field: "last-mile episodes".into(),
+                message: "no episodes given".into(),
+            });
+        }
+        Self::build(config, &c, library, episodes)
+    }
+
+    fn build(
+        config: &TrainConfig,
+        c: &Components,
+        library: Arc<HomeLibrary>,
+        episodes: Vec<Episode>,
+    ) -> TrainResult<Self> {
+        let mut shared = Shared {
             library: library.clone(),
             task: config.last_mile.clone(),
             seed: config.seed,
-            pool,
-        });
+            episodes,
+            pool: Vec::new(),
+        };
+        let t = Instant::now();
+        shared.pool = gather_stops(&shared, c, config.last_mile.stop_episodes)?;
+        if config.last_mile.stop_episodes > 0 {
+            eprintln!(
+                "last mile: {} Rule* STOPs from {} train episodes in {:.0} s",
+                shared.pool.len(),
+                config.last_mile.stop_episodes,
+                t.elapsed().as_secs_f64()
+            );
+        }
+        let shared = Arc::new(shared);
         let with_expert = config.imitation.env_steps > 0;
+        let goal = shared.prepared(0)?.episode.goal;
         let mut slots = (0..config.num_envs)
-            .map(|j| {
-                Slot::new(
-                    &library,
-                    &c.perception,
-                    &c.map,
-                    &config.net,
-                    j as u64,
-                    with_expert,
-                )
-            })
+            .map(|j| Slot::new(&library, c, &config.net, goal, j as u64, with_expert))
             .collect::<TrainResult<Vec<_>>>()?;
         slots
             .par_iter_mut()
@@ -128,30 +171,20 @@ impl LastMileEnvs {
     }
 }
 
-/// Runs Rule* on train episodes `0..n` and keeps the STOPs (pose and map).
-fn gather_stops(
-    library: &Arc<HomeLibrary>,
-    c: &Components,
-    seed: u64,
-    n: u32,
-) -> TrainResult<Vec<StopStart>> {
+/// Runs Rule* on episodes `0..n` of the stream and keeps the STOPs (pose and map).
+fn gather_stops(shared: &Shared, c: &Components, n: u32) -> TrainResult<Vec<StopStart>> {
     let found: Vec<Option<StopStart>> = (0..n as u64)
         .into_par_iter()
-        .map(|k| rule_stop(library, c, seed, k))
+        .map(|k| rule_stop(shared, c, k))
         .collect::<TrainResult<_>>()?;
     Ok(found.into_iter().flatten().collect())
 }
 
-/// Rule*'s STOP on train episode `k`, if it called one.
-fn rule_stop(
-    library: &Arc<HomeLibrary>,
-    c: &Components,
-    seed: u64,
-    k: u64,
-) -> TrainResult<Option<StopStart>> {
-    let prepared = train_episode_prepared(library, seed, k)?;
+/// Rule*'s STOP on episode `k` of the stream, if it called one.
+fn rule_stop(shared: &Shared, c: &Components, k: u64) -> TrainResult<Option<StopStart>> {
+    let prepared = shared.prepared(k)?;
     let goal = prepared.episode.goal;
-    let mut env = Env::new(library.clone());
+    let mut env = Env::new(shared.library.clone());
     env.reset_prepared(prepared)?;
     let mut detector = make_perception(&c.perception)?;
     detector.reset(start_seed(k));
@@ -199,18 +232,17 @@ fn plan(shared: &Shared, j: u64) -> (ChaCha8Rng, Option<usize>) {
 impl Slot {
     fn new(
         library: &Arc<HomeLibrary>,
-        perception: &PerceptionConfig,
-        map: &MapConfig,
+        c: &Components,
         net: &NetConfig,
+        goal: aprr_types::Goal,
         start: u64,
         expert: bool,
     ) -> TrainResult<Self> {
-        let goal = train_episode_prepared(library, 0, 0)?.episode.goal;
         Ok(Self {
             env: Env::new(library.clone()),
-            detector: make_perception(perception)?,
+            detector: make_perception(&c.perception)?,
             map: if net.map_size > 0 {
-                Some(SemanticMap::new(map.clone())?)
+                Some(SemanticMap::new(c.map.clone())?)
             } else {
                 None
             },
@@ -237,7 +269,7 @@ impl Slot {
             Some(i) => shared.pool[i].episode,
             None => RANDOM_EPISODES + j,
         };
-        let prepared = train_episode_prepared(&shared.library, shared.seed, k)?;
+        let prepared = shared.prepared(k)?;
         let goal = prepared.episode.goal;
         self.env.reset_prepared(prepared)?;
         self.env.set_turn_angle_deg(shared.task.turn_deg);

@@ -1,6 +1,7 @@
 //! The learning curve: success rate and mean return (over the last 100 episodes) against
 //! environment steps, two panels, as SVG or PNG (by the file's extension, `aprr-plot`); for a
 //! STOP-head run (whose policy never STOPs) the head's held-out precision and recall instead.
+//! The training phases (cloning, PPO, STOP head) are shaded and named.
 
 use crate::error::{TrainError, TrainResult};
 use crate::update_metrics::UpdateMetrics;
@@ -111,6 +112,22 @@ fn draw<DB: DrawingBackend>(
             .label_style((FONT, 12))
             .draw()
             .map_err(e)?;
+        for (phase, x0, x1) in phase_spans(metrics) {
+            let colour = phase_colour(phase);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x0, lo), (x1, hi * 1.05)],
+                    colour.filled(),
+                )))
+                .map_err(e)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    phase_name(phase).to_string(),
+                    (x0 + steps * 0.005, hi * 1.02),
+                    (FONT, 12).into_font(),
+                )))
+                .map_err(e)?;
+        }
         // One line per run of updates with a value: no line across a gap.
         let points: Vec<(f64, f64)> = metrics
             .iter()
@@ -124,6 +141,40 @@ fn draw<DB: DrawingBackend>(
         }
     }
     root.present().map_err(e)
+}
+
+/// The runs of updates of one phase: (phase, first env step, last env step), the first from 0.
+fn phase_spans(metrics: &[UpdateMetrics]) -> Vec<(&str, f64, f64)> {
+    let mut spans: Vec<(&str, f64, f64)> = Vec::new();
+    let mut from = 0.0;
+    for m in metrics {
+        let x = m.env_steps as f64;
+        match spans.last_mut() {
+            Some(last) if last.0 == m.phase => last.2 = x,
+            _ => spans.push((m.phase.as_str(), from, x)),
+        }
+        from = x;
+    }
+    spans
+}
+
+/// The light colour a phase is shaded with.
+fn phase_colour(phase: &str) -> RGBColor {
+    match phase {
+        "bc" => RGBColor(255, 236, 210),
+        "ppo" => RGBColor(222, 235, 255),
+        _ => RGBColor(226, 246, 226),
+    }
+}
+
+/// A phase's name on the picture.
+fn phase_name(phase: &str) -> &str {
+    match phase {
+        "bc" => "cloning (the expert drives a falling share)",
+        "ppo" => "PPO",
+        "stop-head" => "STOP head",
+        other => other,
+    }
 }
 
 /// Per update, the mean of `f` over the last `window` updates' finite values (NaN when none).
@@ -156,6 +207,21 @@ mod tests {
         assert_eq!(ys[1], 1.0);
         assert_eq!(ys[2], 0.5);
         assert!(windowed(&ms[1..2], |m| m.stop_precision as f64, 2)[0].is_nan());
+    }
+
+    #[test]
+    fn phases_are_spans_of_consecutive_updates() {
+        let m = |steps: u64, phase: &str| UpdateMetrics {
+            env_steps: steps,
+            phase: phase.into(),
+            ..UpdateMetrics::default()
+        };
+        let ms = [m(10, "bc"), m(20, "bc"), m(30, "ppo"), m(40, "ppo")];
+        assert_eq!(
+            phase_spans(&ms),
+            vec![("bc", 0.0, 20.0), ("ppo", 20.0, 40.0)]
+        );
+        assert!(phase_spans(&[]).is_empty());
     }
 
     #[test]

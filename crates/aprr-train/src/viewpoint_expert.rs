@@ -1,6 +1,7 @@
 //! The last mile's privileged teacher (ours, a warm start for behaviour cloning / DAgger only):
-//! from the simulator's geometry it turns and steps towards the nearest viewpoint, turns to face
-//! the candidate there and stops. The policy never sees what it sees; PPO on Eq. 7-9 takes over
+//! from the simulator's geometry it plans the final approach (the fewest turns and steps to a
+//! pose within the STOP tolerance of a viewpoint, facing the candidate) and, farther away,
+//! follows the geodesic field; then it stops. The policy never sees what it sees; PPO on Eq. 7-9 takes over
 //! from the cloned policy.
 
 use crate::last_mile_reward::{StopPlace, stop_succeeds};
@@ -11,19 +12,27 @@ use glam::Vec2;
 
 /// Directions tried for the geodesic field's steepest descent.
 const DIRECTIONS: usize = 24;
-/// Within this distance of the nearest viewpoint (m), head straight for it.
-const NEAR_M: f32 = 0.5;
+/// Most forward steps of a final-approach plan.
+const PLAN_STEPS: usize = 5;
 
-/// The teacher's action in `env`'s current state, turning by `turn_deg`.
+/// The teacher's action in `env`'s current state, turning by `turn_deg`: the first action of
+/// the shortest plan "turn k times, step forward n times, turn to face the candidate" that ends
+/// at a rewarded STOP (Eq. 9) when one exists within `PLAN_STEPS` steps, else a step down the
+/// geodesic field towards the viewpoints.
 pub fn viewpoint_expert_action(env: &Env, config: &LastMileTaskConfig, turn_deg: f32) -> Action {
     let (Some(p), Some(geometry), Some(home)) = (env.privileged(), env.geometry(), env.home())
     else {
         return Action::Stop;
     };
     let pos = Vec2::new(p.pose.x, p.pose.y);
-    let Some((d, v)) = geometry.nearest_viewpoint(pos) else {
-        return Action::Stop;
+    let here = StopPlace {
+        distance_m: p.euclidean_to_viewpoint,
+        yaw_error: p.viewpoint_yaw_error,
     };
+    if stop_succeeds(config, here) {
+        return Action::Stop;
+    }
+    let turn = turn_deg.to_radians();
     let turn_towards = |heading: f32| {
         if wrap_angle(heading - p.pose.yaw) > 0.0 {
             Action::TurnLeft
@@ -31,32 +40,14 @@ pub fn viewpoint_expert_action(env: &Env, config: &LastMileTaskConfig, turn_deg:
             Action::TurnRight
         }
     };
-    let place = StopPlace {
-        distance_m: d,
-        yaw_error: p.viewpoint_yaw_error,
-    };
-    if stop_succeeds(config, place) {
-        return Action::Stop;
-    }
-    if d < config.stop_distance_m {
-        return turn_towards(v.viewpoint.yaw);
+    if let Some(action) = final_approach(env, config, p.pose, turn) {
+        return action;
     }
     let step = env.config().nav.forward_m;
     let landing = pos + Vec2::from_angle(p.pose.yaw) * step;
     let free = home.nav.segment_is_free(pos, landing);
-    let lands_at_viewpoint = geometry
-        .nearest_viewpoint(landing)
-        .is_some_and(|(e, _)| e < config.stop_distance_m);
-    if free && lands_at_viewpoint {
-        return Action::MoveForward;
-    }
-    let heading = if d < NEAR_M {
-        let to = v.viewpoint.position - pos;
-        to.y.atan2(to.x)
-    } else {
-        steepest_descent(env, pos, step).unwrap_or(p.pose.yaw)
-    };
-    let aligned = wrap_angle(heading - p.pose.yaw).abs() <= turn_deg.to_radians() / 2.0 + 1e-3;
+    let heading = steepest_descent(env, pos, step).unwrap_or(p.pose.yaw);
+    let aligned = wrap_angle(heading - p.pose.yaw).abs() <= turn / 2.0 + 1e-3;
     let field = &geometry.field;
     if aligned && free && field.distance_at(landing) < field.distance_at(pos) + 0.05 {
         Action::MoveForward
@@ -65,6 +56,61 @@ pub fn viewpoint_expert_action(env: &Env, config: &LastMileTaskConfig, turn_deg:
     }
 }
 
+/// The first action of the cheapest plan (turns + steps + turns to face) from `pose` that ends
+/// at a rewarded STOP, if any ends there within `PLAN_STEPS` forward steps.
+fn final_approach(
+    env: &Env,
+    config: &LastMileTaskConfig,
+    pose: aprr_types::Pose2,
+    turn: f32,
+) -> Option<Action> {
+    let (geometry, home) = (env.geometry()?, env.home()?);
+    let step = env.config().nav.forward_m;
+    let half_turns = (std::f32::consts::PI / turn).round() as i32;
+    let tolerance = config.stop_angle_deg.to_radians();
+    let mut best: Option<(u32, Action)> = None;
+    for k in -half_turns..=half_turns {
+        let yaw = pose.yaw + k as f32 * turn;
+        let mut at = Vec2::new(pose.x, pose.y);
+        for n in 0..=PLAN_STEPS {
+            if n > 0 {
+                let to = at + Vec2::from_angle(yaw) * step;
+                if !home.nav.segment_is_free(at, to) {
+                    break;
+                }
+                at = to;
+            }
+            let Some((d, v)) = geometry.nearest_viewpoint(at) else {
+                break;
+            };
+            if d >= config.stop_distance_m {
+                continue;
+            }
+            let error = wrap_angle(v.viewpoint.yaw - yaw);
+            let facing = if error.abs() < tolerance {
+                0
+            } else {
+                ((error.abs() - tolerance) / turn).floor() as u32 + 1
+            };
+            let cost = k.unsigned_abs() + n as u32 + facing;
+            let first = if k > 0 {
+                Action::TurnLeft
+            } else if k < 0 {
+                Action::TurnRight
+            } else if n > 0 {
+                Action::MoveForward
+            } else if error > 0.0 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            };
+            if best.is_none_or(|(c, _)| cost < c) {
+                best = Some((cost, first));
+            }
+        }
+    }
+    best.map(|(_, a)| a)
+}
 /// The heading of the free step of length `step` that lowers the geodesic field most.
 fn steepest_descent(env: &Env, pos: Vec2, step: f32) -> Option<f32> {
     let (geometry, home) = (env.geometry()?, env.home()?);

@@ -2,11 +2,29 @@
 
 use aprr_perception::PerceptionMode;
 use aprr_policy::{NetConfig, ObsBatch};
+use aprr_sim::{Episode, HomeLibrary, SimConfig, home_from_ascii};
 use aprr_train::{
     ImitationConfig, LabelSource, LastMileEnvs, LastMileTaskConfig, OptimizerConfig, StepInfo,
     TaskConfig, TaskKind, TrainConfig, VecEnv,
 };
-use aprr_types::Action;
+use aprr_types::{
+    Action, EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split,
+};
+use std::sync::Arc;
+
+/// 0.5 m cells: a 7 m x 4 m room, a table with a cup at its right end (the cup at (6.75, 2.75)).
+const ROOM: &str = "
+################
+#..............#
+#..............#
+#..............#
+#...........To.#
+#...........TT.#
+#..............#
+#..............#
+#..............#
+################
+";
 
 fn config(stop_start_share: f32) -> TrainConfig {
     TrainConfig {
@@ -120,4 +138,45 @@ fn an_early_stop_away_from_the_viewpoints_costs_the_penalty() {
         }
         assert_eq!(e.steps, 1);
     }
+}
+
+/// On fixed episodes of a hand-built room (random starts 1-2 m from the cup), the teacher
+/// finishes most last miles (measured: 79 of 101 in 60 steps; the misses run out of steps where
+/// the table is in the way).
+#[test]
+fn on_a_hand_built_room_the_teacher_finishes_most_last_miles() {
+    let mut c = config(0.0);
+    c.num_envs = 4;
+    c.last_mile.random_min_m = 1.0;
+    c.last_mile.random_max_m = 2.0;
+    c.last_mile.budget_steps = 60;
+    c.last_mile.stop_episodes = 0;
+    let sim = SimConfig::default();
+    let library = Arc::new(HomeLibrary::new(sim.clone()));
+    library
+        .insert(Split::Train, 0, home_from_ascii(ROOM, 0.5, &sim).unwrap())
+        .unwrap();
+    let episode = Episode {
+        id: EpisodeId(0),
+        split: Split::Train,
+        home: HomeIndex(0),
+        start: Pose2::new(1.25, 2.25, 0.0),
+        goal: Goal {
+            object: ObjectCategory::from_name("cup").unwrap(),
+            start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
+            goal_receptacle: ReceptacleCategory::from_name("shelves").unwrap(),
+        },
+    };
+    let mut envs = LastMileEnvs::on_episodes(&c, library.clone(), vec![episode]).unwrap();
+    let ended: Vec<_> = drive(&mut envs, &c, 600)
+        .into_iter()
+        .filter_map(|i| i.episode)
+        .collect();
+    let ok = ended.iter().filter(|e| e.success).count();
+    assert!(
+        ended.len() > 100 && ok * 10 >= ended.len() * 7,
+        "{ok} of {}",
+        ended.len()
+    );
+    assert!(LastMileEnvs::on_episodes(&c, library, Vec::new()).is_err());
 }

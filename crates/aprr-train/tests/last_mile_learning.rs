@@ -1,7 +1,7 @@
 //! The last mile's recipe on a small task before the long run: random starts near the target
 //! (no Rule* STOPs to gather), ground-truth perception, 2 environments. Cloning the teacher
 //! (DAgger, the policy driving more and more) gives a policy that finishes last miles on its own
-//! far more often than PPO alone in as many steps (measured: 0.42 against 0.22 over the last 8
+//! far more often than PPO alone in as many steps (measured: 0.50 against 0.22 over the last 8
 //! updates), and the PPO updates that follow keep it there. BC here takes 4 epochs at lr 1e-3:
 //! with 2 at 3e-4 (the long run's) 12 k steps teach too little to show.
 

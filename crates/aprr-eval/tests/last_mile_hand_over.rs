@@ -3,19 +3,15 @@
 //! count carries on, the simulator turns by the last mile's angle, the episode's limit holds, and
 //! the exploration STOP is recorded; without a last mile nothing changes.
 
-mod common;
-
 use aprr_agent::{
     Agent, GreedyConfig, GreedyLastMile, HandOver, LastMile, LastMileConfig, Percept, RuleAgent,
     RuleConfig,
 };
 use aprr_eval::{LastMileRun, run_episode, run_episode_observed};
 use aprr_map::SemanticMap;
-use aprr_sim::{Env, Episode, HomeLibrary, SimConfig, home_from_ascii};
+use aprr_sim::{Env, Episode, SimConfig, cup_room};
 use aprr_sim_perception::GtDetector;
-use aprr_types::{Action, EpisodeId, Goal, HomeIndex, Pose2, Split};
-use common::{ROOM, goal};
-use std::sync::Arc;
+use aprr_types::{Action, Goal};
 
 /// A last mile that records what it was given, turns left `turns` times, then stops.
 #[derive(Default)]
@@ -53,21 +49,7 @@ impl LastMile for Probe {
 fn room(max_steps: u32) -> (Env, Episode) {
     let mut config = SimConfig::default();
     config.episode.max_steps = max_steps;
-    let library = Arc::new(HomeLibrary::new(config.clone()));
-    library
-        .insert(
-            Split::Train,
-            0,
-            home_from_ascii(ROOM, 0.5, &config).unwrap(),
-        )
-        .unwrap();
-    let episode = Episode {
-        id: EpisodeId(0),
-        split: Split::Train,
-        home: HomeIndex(0),
-        start: Pose2::new(1.25, 2.25, 0.0),
-        goal: goal(),
-    };
+    let (library, episode) = cup_room(&config).unwrap();
     (Env::new(library), episode)
 }
 

@@ -10,6 +10,7 @@
 mod ascii_home;
 mod camera;
 mod config;
+mod cup_room;
 mod env;
 mod episode;
 mod episode_file;
@@ -40,6 +41,7 @@ pub use camera::Camera;
 pub use config::{
     CameraConfig, EpisodeConfig, MAX_IMAGE_SIDE, NavConfig, SimConfig, parse_resolution,
 };
+pub use cup_room::{CUP_ROOM, cup_room};
 pub use env::{EndReason, Env, GroundTruth, Privileged, StepResult};
 pub use episode::{Episode, EpisodeGeometry, GoalViewpoint};
 pub use episode_file::{

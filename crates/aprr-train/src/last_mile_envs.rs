@@ -5,6 +5,7 @@
 //! policy's STOP or after `last_mile.budget_steps`. The reward is Eq. 7-9
 //! (`last_mile_reward.rs`). Ground truth reaches only the reward, the starts and the teacher.
 
+use crate::env_snapshot::{read_snapshot, write_snapshot};
 use crate::error::{TrainError, TrainResult};
 use crate::label_source::LabelSource;
 use crate::last_mile_reward::{
@@ -466,59 +467,31 @@ impl VecEnv for LastMileEnvs {
     }
 
     fn snapshot(&self) -> serde_json::Value {
-        let envs: Vec<serde_json::Value> = self
+        let plans = self
             .slots
             .iter()
-            .map(|s| {
-                serde_json::json!({
-                    "start": s.start,
-                    "return": s.episode_return,
-                    "actions": s.actions.iter().map(|a| a.index()).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
-        serde_json::json!({ "next_start": self.next_start, "envs": envs })
+            .map(|s| (s.start, s.episode_return, s.actions.as_slice()));
+        write_snapshot("next_start", self.next_start, "start", plans)
     }
 
     fn restore(&mut self, snapshot: &serde_json::Value) -> TrainResult<()> {
-        let bad = |m: String| TrainError::Config {
-            field: "last-mile snapshot".into(),
-            message: m,
-        };
-        let next = snapshot["next_start"]
-            .as_u64()
-            .ok_or_else(|| bad("next_start missing".into()))?;
-        let envs = snapshot["envs"]
-            .as_array()
-            .filter(|a| a.len() == self.slots.len())
-            .ok_or_else(|| bad(format!("expected {} environments", self.slots.len())))?;
-        let mut plans = Vec::new();
-        for e in envs {
-            let j = e["start"]
-                .as_u64()
-                .ok_or_else(|| bad("start missing".into()))?;
-            let ret = e["return"].as_f64().unwrap_or(0.0) as f32;
-            let actions: Vec<Action> = e["actions"]
-                .as_array()
-                .ok_or_else(|| bad("actions missing".into()))?
-                .iter()
-                .map(|a| a.as_u64().and_then(|i| Action::from_index(i as usize)))
-                .collect::<Option<_>>()
-                .ok_or_else(|| bad("bad action index".into()))?;
-            plans.push((j, ret, actions));
-        }
+        let keys = ("next_start", "start");
+        let (next, plans) = read_snapshot(snapshot, "last-mile", keys, self.slots.len())?;
         let shared = self.shared.clone();
         self.slots
             .par_iter_mut()
             .zip(plans)
-            .try_for_each(|(s, (j, ret, actions))| {
-                s.begin(&shared, j)?;
-                for &a in &actions {
+            .try_for_each(|(s, plan)| {
+                s.begin(&shared, plan.number)?;
+                for &a in &plan.actions {
                     if s.act(a, &shared.task)?.done {
-                        return Err(bad(format!("start {j} ended while replaying")));
+                        return Err(TrainError::Config {
+                            field: "last-mile snapshot".into(),
+                            message: format!("start {} ended while replaying", plan.number),
+                        });
                     }
                 }
-                s.episode_return = ret;
+                s.episode_return = plan.episode_return;
                 Ok(())
             })?;
         self.next_start = next;

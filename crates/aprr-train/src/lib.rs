@@ -4,6 +4,7 @@
 //! checkpoints, `metrics.jsonl` and learning curves.
 
 mod corridor;
+mod env_snapshot;
 mod error;
 mod gae;
 mod grad_clip;

@@ -4,6 +4,7 @@
 //! viewpoint) + success_reward` on a successful STOP. Ground truth reaches only the reward and
 //! the `gt` detector.
 
+use crate::env_snapshot::{read_snapshot, write_snapshot};
 use crate::error::{TrainError, TrainResult};
 use crate::label_source::LabelSource;
 use crate::train_config::{TaskConfig, TrainConfig};
@@ -342,54 +343,23 @@ impl VecEnv for ObjectNavEnvs {
     }
 
     fn snapshot(&self) -> serde_json::Value {
-        let envs: Vec<serde_json::Value> = self
+        let plans = self
             .slots
             .iter()
-            .map(|s| {
-                serde_json::json!({
-                    "episode": s.episode,
-                    "return": s.episode_return,
-                    "actions": s.actions.iter().map(|a| a.index()).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
-        serde_json::json!({ "next_episode": self.next_episode, "envs": envs })
+            .map(|s| (s.episode, s.episode_return, s.actions.as_slice()));
+        write_snapshot("next_episode", self.next_episode, "episode", plans)
     }
 
     fn restore(&mut self, snapshot: &serde_json::Value) -> TrainResult<()> {
-        let bad = |m: String| TrainError::Config {
-            field: "objectnav snapshot".into(),
-            message: m,
-        };
-        let next = snapshot["next_episode"]
-            .as_u64()
-            .ok_or_else(|| bad("next_episode missing".into()))?;
-        let envs = snapshot["envs"]
-            .as_array()
-            .filter(|a| a.len() == self.slots.len())
-            .ok_or_else(|| bad(format!("expected {} environments", self.slots.len())))?;
-        let mut plans = Vec::new();
-        for e in envs {
-            let k = e["episode"]
-                .as_u64()
-                .ok_or_else(|| bad("episode missing".into()))?;
-            let ret = e["return"].as_f64().unwrap_or(0.0) as f32;
-            let actions: Vec<Action> = e["actions"]
-                .as_array()
-                .ok_or_else(|| bad("actions missing".into()))?
-                .iter()
-                .map(|a| a.as_u64().and_then(|i| Action::from_index(i as usize)))
-                .collect::<Option<_>>()
-                .ok_or_else(|| bad("bad action index".into()))?;
-            plans.push((k, ret, actions));
-        }
+        let keys = ("next_episode", "episode");
+        let (next, plans) = read_snapshot(snapshot, "objectnav", keys, self.slots.len())?;
         let (library, seed, task) = (self.library.clone(), self.seed, self.task.clone());
         self.slots
             .par_iter_mut()
             .zip(plans)
-            .try_for_each(|(s, (k, ret, actions))| {
-                s.replay(&library, seed, k, &actions, &task)?;
-                s.episode_return = ret;
+            .try_for_each(|(s, plan)| {
+                s.replay(&library, seed, plan.number, &plan.actions, &task)?;
+                s.episode_return = plan.episode_return;
                 Ok::<(), TrainError>(())
             })?;
         self.next_episode = next;

@@ -2,29 +2,12 @@
 
 use aprr_perception::PerceptionMode;
 use aprr_policy::{NetConfig, ObsBatch};
-use aprr_sim::{Episode, HomeLibrary, SimConfig, home_from_ascii};
+use aprr_sim::{SimConfig, cup_room};
 use aprr_train::{
     ImitationConfig, LabelSource, LastMileEnvs, LastMileTaskConfig, OptimizerConfig, StepInfo,
     TaskConfig, TaskKind, TrainConfig, VecEnv,
 };
-use aprr_types::{
-    Action, EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split,
-};
-use std::sync::Arc;
-
-/// 0.5 m cells: a 7 m x 4 m room, a table with a cup at its right end (the cup at (6.75, 2.75)).
-const ROOM: &str = "
-################
-#..............#
-#..............#
-#..............#
-#...........To.#
-#...........TT.#
-#..............#
-#..............#
-#..............#
-################
-";
+use aprr_types::Action;
 
 fn config(stop_start_share: f32) -> TrainConfig {
     TrainConfig {
@@ -151,22 +134,7 @@ fn on_a_hand_built_room_the_teacher_finishes_most_last_miles() {
     c.last_mile.random_max_m = 2.0;
     c.last_mile.budget_steps = 60;
     c.last_mile.stop_episodes = 0;
-    let sim = SimConfig::default();
-    let library = Arc::new(HomeLibrary::new(sim.clone()));
-    library
-        .insert(Split::Train, 0, home_from_ascii(ROOM, 0.5, &sim).unwrap())
-        .unwrap();
-    let episode = Episode {
-        id: EpisodeId(0),
-        split: Split::Train,
-        home: HomeIndex(0),
-        start: Pose2::new(1.25, 2.25, 0.0),
-        goal: Goal {
-            object: ObjectCategory::from_name("cup").unwrap(),
-            start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
-            goal_receptacle: ReceptacleCategory::from_name("shelves").unwrap(),
-        },
-    };
+    let (library, episode) = cup_room(&SimConfig::default()).unwrap();
     let mut envs = LastMileEnvs::on_episodes(&c, library.clone(), vec![episode]).unwrap();
     let ended: Vec<_> = drive(&mut envs, &c, 600)
         .into_iter()

@@ -3,49 +3,15 @@
 //! at a viewpoint facing the cup earns +10, turned 20 deg away or across the room -5.
 
 use aprr_perception::{Detections, Vocabulary};
-use aprr_sim::{Env, Episode, HomeLibrary, SimConfig, home_from_ascii};
+use aprr_sim::{Env, Episode, SimConfig, cup_room};
 use aprr_sim_perception::{GtDetector, SimDetector, SimDetectorConfig, SimFrame, SimPerception};
 use aprr_train::{
     LastMileTaskConfig, PerceptionScore, StopPlace, perception_score, step_reward, stop_succeeds,
 };
-use aprr_types::{EpisodeId, Goal, HomeIndex, ObjectCategory, Pose2, ReceptacleCategory, Split};
-use std::sync::Arc;
-
-/// 0.5 m cells: a 7 m x 4 m room, a table with a cup at its right end (the cup at (6.75, 2.75)).
-const ROOM: &str = "
-################
-#..............#
-#..............#
-#..............#
-#...........To.#
-#...........TT.#
-#..............#
-#..............#
-#..............#
-################
-";
+use aprr_types::Pose2;
 
 fn room() -> (Env, Episode) {
-    let config = SimConfig::default();
-    let library = Arc::new(HomeLibrary::new(config.clone()));
-    library
-        .insert(
-            Split::Train,
-            0,
-            home_from_ascii(ROOM, 0.5, &config).unwrap(),
-        )
-        .unwrap();
-    let episode = Episode {
-        id: EpisodeId(0),
-        split: Split::Train,
-        home: HomeIndex(0),
-        start: Pose2::new(1.25, 2.25, 0.0),
-        goal: Goal {
-            object: ObjectCategory::from_name("cup").unwrap(),
-            start_receptacle: ReceptacleCategory::from_name("table").unwrap(),
-            goal_receptacle: ReceptacleCategory::from_name("shelves").unwrap(),
-        },
-    };
+    let (library, episode) = cup_room(&SimConfig::default()).unwrap();
     let mut env = Env::new(library);
     env.reset(&episode).unwrap();
     (env, episode)

@@ -295,10 +295,56 @@ fn last_mile_values_are_checked() {
         "1",
         "--last-mile",
         "learned",
+        "--last-mile-checkpoint",
+        "/no/such/last_mile.safetensors",
         "--out",
         out,
     ]);
-    assert!(!ok && text.contains("not implemented yet"), "{text}");
+    assert!(
+        !ok && text.contains("/no/such/last_mile.safetensors: no such last-mile checkpoint"),
+        "{text}"
+    );
+    std::fs::create_dir_all(&dir).unwrap();
+    let junk = dir.join("junk.safetensors");
+    std::fs::write(&junk, b"not a checkpoint").unwrap();
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--episodes",
+        "1",
+        "--last-mile",
+        "learned",
+        "--last-mile-checkpoint",
+        junk.to_str().unwrap(),
+        "--out",
+        out,
+    ]);
+    assert!(!ok && text.contains("junk.safetensors"), "{text}");
+    for (flag, value, expected) in [
+        ("--last-mile-confirm-m", "0", "last_mile.confirm_distance_m"),
+        ("--last-mile-actions", "maybe", "unknown action selection"),
+        (
+            "--last-mile-hand-over",
+            "later",
+            "[possible values: stop, confirmed]",
+        ),
+    ] {
+        let (ok, text) = aprr(&[
+            "eval",
+            "--agent",
+            "rule",
+            "--episodes",
+            "1",
+            "--last-mile",
+            "learned",
+            flag,
+            value,
+            "--out",
+            out,
+        ]);
+        assert!(!ok && text.contains(expected), "{flag} {value}: {text}");
+    }
     let (ok, text) = aprr(&[
         "eval",
         "--agent",

@@ -435,7 +435,15 @@ fn run_one(
         &mut |_, _| Ok(()),
     )?;
     if order < config.viz {
-        write_viz(&config.out, env, episode, &trajectory, agent.semantic_map())?;
+        let hand_over = result.exploration_stop.map(|s| s.step);
+        write_viz(
+            &config.out,
+            env,
+            episode,
+            &trajectory,
+            agent.semantic_map(),
+            hand_over,
+        )?;
     }
     Ok(result)
 }

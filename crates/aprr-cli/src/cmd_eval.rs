@@ -173,6 +173,7 @@ pub fn run(a: Args) -> Result<()> {
         last_mile: a.last_mile,
         last_mile_config,
         greedy: GreedyConfig::default(),
+        last_mile_actions: a.last_mile_actions.parse().map_err(anyhow::Error::msg)?,
         last_mile_checkpoint: match (&a.last_mile_checkpoint, a.last_mile) {
             (Some(p), _) => p.clone(),
             (None, LastMileKind::Learned) => {
@@ -180,7 +181,6 @@ pub fn run(a: Args) -> Result<()> {
             }
             (None, _) => PathBuf::from("models/last_mile.safetensors"),
         },
-        last_mile_actions: a.last_mile_actions.parse().map_err(anyhow::Error::msg)?,
         agent,
         rule: match &a.agent_config {
             Some(p) => RuleConfig::from_toml_file(p)?,

@@ -59,8 +59,9 @@ fn every_shipped_config_parses_and_validates() {
             checked += 1;
         }
     }
-    // sim, map, rule, detector, three train configs and nine experiments.
-    assert_eq!(checked, 16);
+    // sim, map, rule, detector, five train configs (RL*: three, the last mile: two) and nine
+    // experiments.
+    assert_eq!(checked, 18);
 }
 
 #[test]
@@ -79,6 +80,7 @@ fn the_shipped_model_configs_resolve_to_what_its_runs_were_trained_with() {
             "configs/rl_star_fields_stophead.toml",
             "models/runs/rl_star_fields_stophead/config.toml",
         ),
+        ("configs/last_mile.toml", "models/runs/last_mile/config.toml"),
     ] {
         assert_eq!(
             train_config(config),

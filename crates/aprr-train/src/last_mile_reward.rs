@@ -38,8 +38,9 @@ pub fn perception_score(
     mask.sort_unstable();
     mask.dedup();
     let width = detections.width;
-    let box_iou = match (mask_bbox(&mask, width), mask_bbox(truth, width)) {
-        (Some(a), Some(b)) => box_iou(a, b),
+    let boxes = (width > 0).then(|| (mask_bbox(&mask, width), mask_bbox(truth, width)));
+    let box_iou = match boxes {
+        Some((Some(a), Some(b))) => box_iou(a, b),
         _ => 0.0,
     };
     PerceptionScore {

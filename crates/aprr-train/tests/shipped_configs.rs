@@ -80,7 +80,10 @@ fn the_shipped_model_configs_resolve_to_what_its_runs_were_trained_with() {
             "configs/rl_star_fields_stophead.toml",
             "models/runs/rl_star_fields_stophead/config.toml",
         ),
-        ("configs/last_mile.toml", "models/runs/last_mile/config.toml"),
+        (
+            "configs/last_mile.toml",
+            "models/runs/last_mile/config.toml",
+        ),
     ] {
         assert_eq!(
             train_config(config),

@@ -27,9 +27,10 @@ pub fn perception_seed(episode: &Episode) -> u64 {
 
 /// A last-mile agent and its parameters, for an episode that has a last mile.
 pub struct LastMileRun<'a> {
-    /// The agent that takes over at the exploration agent's STOP.
+    /// The agent that takes over at the exploration agent's STOP (or on a confirmed target,
+    /// with `hand_over = confirmed`).
     pub agent: &'a mut dyn LastMile,
-    /// Its turn angle and step budget.
+    /// Its turn angle, step budget and hand-over point.
     pub config: &'a LastMileConfig,
 }
 
@@ -52,8 +53,9 @@ pub fn run_episode(
     )
 }
 
-/// [`run_episode`] with an optional last mile (the exploration agent's STOP hands over to it:
-/// same episode, same step count and limit; the simulator turns by its angle from then on), calling
+/// [`run_episode`] with an optional last mile (the exploration agent's STOP, or its confirming
+/// the target nearby, hands over to it: same episode, same step count and limit, a budget of its
+/// own; the simulator turns by its angle from then on), calling
 /// `observe(env, step)` on every frame an agent is about to act on (step 0 is the frame after the
 /// reset); an error from `observe` ends the episode with that error.
 pub fn run_episode_observed(

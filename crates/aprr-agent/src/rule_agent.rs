@@ -56,6 +56,9 @@ pub struct RuleConfig {
     /// within 1.0 m of the object, and a robot blocked farther out than this usually stands just
     /// outside them, so it replans around the collision instead; FBE keeps 1.0).
     pub blocked_near_object_m: f32,
+    /// When no path is found with collision marks on the map, forget the marks and plan again
+    /// (ours: true; marks of a grazed door frame can close a doorway; UniTeam keeps them).
+    pub forget_collision_marks: bool,
     /// Steps over which the agent must have moved `stuck_distance_m` (20).
     pub stuck_window: usize,
     /// Displacement below which the agent counts as stuck, metres (0.3).
@@ -85,6 +88,7 @@ impl Default for RuleConfig {
             stop_facing_deg: 20.0,
             reach_tolerance_m: 0.35,
             blocked_near_object_m: 0.85,
+            forget_collision_marks: true,
             stuck_window: 20,
             stuck_distance_m: 0.3,
             loop_visits: 24,
@@ -238,7 +242,7 @@ impl RuleAgent {
             return plan;
         }
         let plan = self.planner.plan(&self.map, &goal, d_small);
-        if !plan.no_path || !self.map.has_collisions() {
+        if !plan.no_path || !self.map.has_collisions() || !self.config.forget_collision_marks {
             return plan;
         }
         // Collision marks can close a doorway the robot only grazed: forget them and retry.

@@ -29,6 +29,28 @@ fn the_shipped_config_holds_the_defaults() {
     assert!(e.contains("/no/rule.toml"), "{e}");
 }
 
+/// UniTeam (configs/uniteam.toml) is Rule* without its collision-handling and map-update
+/// refinements: it differs from the defaults in those four fields and nowhere else.
+#[test]
+fn uniteam_is_rule_star_without_its_refinements() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/uniteam.toml");
+    let uniteam = RuleConfig::from_toml_file(&path).unwrap();
+    assert_eq!(uniteam.min_object_frames, 1);
+    assert!(!uniteam.fall_back_to_any_object && !uniteam.forget_collision_marks);
+    assert_eq!(uniteam.blocked_near_object_m, 1.0);
+    assert_eq!(
+        RuleConfig {
+            min_object_frames: 2,
+            fall_back_to_any_object: true,
+            blocked_near_object_m: 0.85,
+            forget_collision_marks: true,
+            ..uniteam
+        },
+        RuleConfig::default()
+    );
+}
+
 #[test]
 fn values_out_of_range_are_refused_naming_the_file_the_field_the_value_and_the_range() {
     let dir = std::env::temp_dir().join(format!("aprr-rule-cfg-{}", std::process::id()));

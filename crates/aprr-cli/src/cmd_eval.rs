@@ -102,12 +102,40 @@ pub struct Args {
     /// How the learned last mile picks actions (the values of --rl-actions).
     #[arg(long, default_value = "auto")]
     last_mile_actions: String,
+    /// The method's name in summaries and tables (default: from --agent and --last-mile, e.g.
+    /// `Rule* + L-M`); e.g. `UniTeam` for `--agent-config configs/uniteam.toml`.
+    #[arg(long)]
+    name: Option<String>,
+}
+
+/// An evaluation ready to run: its config, split and episodes.
+pub struct Prepared {
+    /// What to evaluate and where to write it.
+    pub config: EvalConfig,
+    /// The episodes' split.
+    pub split: Split,
+    /// The episodes, in order.
+    pub episodes: Vec<aprr_sim::Episode>,
 }
 
 /// Train episodes are sampled up front; more than this is refused rather than left to hang.
 const MAX_TRAIN_EPISODES: usize = 100_000;
 
 pub fn run(a: Args) -> Result<()> {
+    let out = a.out.clone();
+    let p = prepare(a)?;
+    let summary = evaluate(&p.config, p.split.name(), &p.episodes)?;
+    print!("{}", markdown_table(std::slice::from_ref(&summary)));
+    println!(
+        "wrote {}/episodes.jsonl, summary.json, report.md ({:.0} s)",
+        out.display(),
+        summary.wall_s
+    );
+    Ok(())
+}
+
+/// Checks the arguments, reads the configs and the episodes, and creates the output directory.
+pub fn prepare(a: Args) -> Result<Prepared> {
     let (agent, mode) = (a.agent, a.perception);
     anyhow::ensure!(a.episodes != Some(0), "--episodes must be at least 1");
     anyhow::ensure!(a.max_steps != Some(0), "--max-steps must be at least 1");
@@ -205,15 +233,13 @@ pub fn run(a: Args) -> Result<()> {
         episode_source,
         binary: crate::binary_id(),
         force_new: a.force_new,
+        name: a.name,
     };
-    let summary = evaluate(&config, split.name(), &episodes)?;
-    print!("{}", markdown_table(std::slice::from_ref(&summary)));
-    println!(
-        "wrote {}/episodes.jsonl, summary.json, report.md ({:.0} s)",
-        a.out.display(),
-        summary.wall_s
-    );
-    Ok(())
+    Ok(Prepared {
+        config,
+        split,
+        episodes,
+    })
 }
 
 /// The episodes of an episode file (checked against the homes), their split and a description

@@ -85,11 +85,17 @@ pub struct EvalConfig {
     /// How the learned last mile turns its distribution into an action (`auto`: sampled, or its
     /// STOP head at 0.5 when it has one).
     pub last_mile_actions: ActionSelection,
+    /// The method's name in summaries and tables (`None`: from the agent and the last mile,
+    /// e.g. `Rule* + L-M`; a Rule* config such as UniTeam's names itself).
+    pub name: Option<String>,
 }
 
 /// The method's display name (as in the paper's tables: `Rule*`, `Rule* + L-M`; ours
 /// `Rule* + greedy L-M`).
 fn agent_name(config: &EvalConfig) -> String {
+    if let Some(name) = &config.name {
+        return name.clone();
+    }
     let agent = match config.agent {
         AgentKind::Fbe => "FBE",
         AgentKind::Rule => "Rule*",

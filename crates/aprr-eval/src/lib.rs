@@ -18,7 +18,7 @@ pub use error::{EvalError, EvalResult};
 pub use evaluation::{EvalConfig, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};
 pub use paired::{
-    BOOTSTRAP_RESAMPLES, McNemar, PairedDifference, match_episodes, mcnemar, paired_bootstrap,
+    BOOTSTRAP_RESAMPLES, McNemar, MeanInterval, PairedDifference, bootstrap_mean, match_episodes, mcnemar, paired_bootstrap,
     percentile,
 };
 pub use report::{Summary, markdown_table, summarize};

@@ -28,6 +28,17 @@ pub struct PairedDifference {
     pub high: f64,
 }
 
+/// A metric's mean over episodes with its 95% bootstrap interval (episodes resampled).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MeanInterval {
+    /// The mean.
+    pub mean: f64,
+    /// 2.5th percentile of the resampled means.
+    pub low: f64,
+    /// 97.5th percentile.
+    pub high: f64,
+}
+
 /// The exact McNemar test on paired successes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct McNemar {
@@ -37,6 +48,25 @@ pub struct McNemar {
     pub only_b: usize,
     /// Two-sided exact p-value (binomial with p = 1/2 on the discordant pairs).
     pub p_value: f64,
+}
+
+/// The mean of `v` with its 95% bootstrap interval ([`BOOTSTRAP_RESAMPLES`] resamples of the
+/// episodes, the same fixed seed as [`paired_bootstrap`]); NaN for no values.
+pub fn bootstrap_mean(v: &[f64]) -> MeanInterval {
+    if v.is_empty() {
+        return MeanInterval {
+            mean: f64::NAN,
+            low: f64::NAN,
+            high: f64::NAN,
+        };
+    }
+    let zeros = vec![0.0; v.len()];
+    let d = paired_bootstrap(&zeros, v);
+    MeanInterval {
+        mean: d.difference,
+        low: d.low,
+        high: d.high,
+    }
 }
 
 /// The paired bootstrap of `b[i] - a[i]` (same length, same episodes in the same order).
@@ -161,5 +191,19 @@ mod tests {
             "{d:?}"
         );
         assert_eq!(d, paired_bootstrap(&a, &b));
+    }
+
+    /// One sample's bootstrap: a constant has a zero-width interval; 0/1 values with mean 0.5 over
+    /// 400 episodes have a standard error of 0.025, so the 95% interval is about 0.5 +- 0.049;
+    /// no values give NaN.
+    #[test]
+    fn a_single_sample_bootstrap_resamples_the_episodes() {
+        let c = bootstrap_mean(&[0.25; 10]);
+        assert_eq!((c.mean, c.low, c.high), (0.25, 0.25, 0.25));
+        let v: Vec<f64> = (0..400).map(|i| (i % 2) as f64).collect();
+        let m = bootstrap_mean(&v);
+        assert_eq!(m.mean, 0.5);
+        assert!((m.low - 0.451).abs() < 0.01 && (m.high - 0.549).abs() < 0.01, "{m:?}");
+        assert!(bootstrap_mean(&[]).mean.is_nan());
     }
 }

@@ -1,0 +1,266 @@
+//! The rows of the paper's Tables 1 and 2: for each, the `aprr eval` arguments that run it, the
+//! perception modes it is reported in, the paper's values and, for a row the project cannot run
+//! yet, why.
+
+use aprr_perception::PerceptionMode;
+use serde::Serialize;
+
+/// A value the paper reports for a row in one perception mode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PaperValue {
+    /// SR (%).
+    pub sr: f32,
+    /// DTG (m), where the paper gives it.
+    pub dtg: Option<f32>,
+    /// PIC, where the paper gives it.
+    pub pic: Option<f32>,
+    /// The paper's perception for this row (`Detic`, `Detic*`, `YW*+S2`, `GT`).
+    pub percep: &'static str,
+}
+
+/// One row of the tables.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Row {
+    /// Its key on the command line and in run directory names (`rule-lm`).
+    pub key: &'static str,
+    /// Its name in the tables (`Rule* + L-M`).
+    pub name: &'static str,
+    /// The tables it appears in (1, 2).
+    pub tables: &'static [u8],
+    /// The `aprr eval` arguments of the row (perception, episodes, threads and output added).
+    pub eval_args: &'static [&'static str],
+    /// The shipped files it needs (relative to the repository; also named in `eval_args`).
+    pub needs: &'static [&'static str],
+    /// Why the project cannot run it yet (`None`: it can, given `needs`).
+    pub missing: Option<&'static str>,
+    /// The paper's values with ground truth and with a detector (`None`: not in the paper).
+    pub paper: [Option<PaperValue>; 2],
+    /// The perception modes we run it in (the paper's, or both).
+    pub modes: &'static [PerceptionMode],
+    /// A row of ours, not in the paper (a control the paper's claims need while its own row is
+    /// missing, or a baseline a reviewer asks for).
+    pub ours: bool,
+}
+
+const GT: PerceptionMode = PerceptionMode::Gt;
+const DET: PerceptionMode = PerceptionMode::SimDetector;
+const BOTH: &[PerceptionMode] = &[GT, DET];
+
+const fn paper(sr: f32, dtg: f32, pic: f32, percep: &'static str) -> Option<PaperValue> {
+    Some(PaperValue {
+        sr,
+        dtg: Some(dtg),
+        pic: Some(pic),
+        percep,
+    })
+}
+
+const fn paper_sr(sr: f32, percep: &'static str) -> Option<PaperValue> {
+    Some(PaperValue {
+        sr,
+        dtg: None,
+        pic: None,
+        percep,
+    })
+}
+
+const NO_APRR: &str = "the APRR exploration agent (issue 18) is not built yet";
+const LAST_MILE: &str = "models/last_mile.safetensors";
+const LAST_MILE_30: &str = "models/last_mile_alpha30.safetensors";
+const RL_STAR: &str = "models/rl_star.safetensors";
+const UNITEAM: &str = "configs/uniteam.toml";
+
+const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Row {
+    Row {
+        key,
+        name,
+        tables,
+        eval_args: &[],
+        needs: &[],
+        missing: None,
+        paper: [None, None],
+        modes: BOTH,
+        ours: false,
+    }
+}
+
+/// Every row, in the tables' order (Table 1, then the rows only Table 2 has, then ours).
+pub const ROWS: &[Row] = &[
+    Row {
+        eval_args: &["--agent", "fbe"],
+        paper: [None, paper_sr(10.9, "Detic")],
+        ..row("fbe", "FBE", &[1])
+    },
+    Row {
+        missing: Some("PoLo's object-location prior is not implemented yet (issue 19)"),
+        paper: [paper_sr(56.7, "GT"), paper_sr(20.3, "Detic")],
+        ..row("polo", "PoLo", &[1])
+    },
+    Row {
+        eval_args: &[
+            "--agent",
+            "rule",
+            "--agent-config",
+            UNITEAM,
+            "--name",
+            "UniTeam",
+        ],
+        needs: &[UNITEAM],
+        paper: [None, paper_sr(49.2, "Detic*")],
+        ..row("uniteam", "UniTeam", &[1])
+    },
+    Row {
+        missing: Some("KuzHum-style RL (dense rewards) is not trained yet (issue 19)"),
+        paper: [None, paper_sr(40.2, "YS*+Detic")],
+        ..row("kuzhum", "KuzHum", &[1])
+    },
+    Row {
+        eval_args: &["--agent", "rule"],
+        paper: [
+            paper(54.4, 3.04, 0.0162, "GT"),
+            paper(51.1, 4.01, 0.0155, "YW*+S2"),
+        ],
+        ..row("rule", "Rule*", &[1, 2])
+    },
+    Row {
+        eval_args: &[
+            "--agent",
+            "rule",
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE,
+        ],
+        needs: &[LAST_MILE],
+        paper: [
+            paper(69.3, 2.20, 0.0421, "GT"),
+            paper(60.2, 4.00, 0.0258, "YW*+S2"),
+        ],
+        ..row("rule-lm", "Rule* + L-M", &[2])
+    },
+    Row {
+        eval_args: &["--agent", "rl", "--checkpoint", RL_STAR],
+        needs: &[RL_STAR],
+        paper: [
+            paper(48.5, 3.94, 0.0274, "GT"),
+            paper(40.8, 4.40, 0.0223, "YW*+S2"),
+        ],
+        ..row("rl", "RL*", &[1, 2])
+    },
+    Row {
+        eval_args: &[
+            "--agent",
+            "rl",
+            "--checkpoint",
+            RL_STAR,
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE,
+        ],
+        needs: &[RL_STAR, LAST_MILE],
+        paper: [
+            paper(56.9, 3.08, 0.0337, "GT"),
+            paper(43.6, 4.37, 0.0248, "YW*+S2"),
+        ],
+        ..row("rl-lm", "RL* + L-M", &[2])
+    },
+    Row {
+        missing: Some(NO_APRR),
+        paper: [
+            paper(74.2, 1.96, 0.0447, "GT"),
+            paper(64.5, 3.36, 0.0279, "YW*+S2"),
+        ],
+        ..row("aprr", "APRR (conf=0.5, alpha=15)", &[1, 2])
+    },
+    Row {
+        missing: Some(NO_APRR),
+        paper: [None, paper(63.3, 3.84, 0.0267, "YW*+S2")],
+        modes: &[DET],
+        ..row("aprr-conf0.3", "APRR (conf=0.3)", &[2])
+    },
+    Row {
+        missing: Some(NO_APRR),
+        paper: [paper(68.3, 2.39, 0.0343, "GT"), None],
+        modes: &[GT],
+        ..row("aprr-alpha30", "APRR (alpha=30)", &[2])
+    },
+    Row {
+        eval_args: &["--agent", "rule", "--threshold", "0.3"],
+        modes: &[DET],
+        ours: true,
+        ..row("rule-conf0.3", "Rule* (conf=0.3)", &[2])
+    },
+    Row {
+        eval_args: &[
+            "--agent",
+            "rule",
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE_30,
+            "--last-mile-turn-deg",
+            "30",
+        ],
+        needs: &[LAST_MILE_30],
+        modes: &[GT],
+        ours: true,
+        ..row("rule-lm-alpha30", "Rule* + L-M (alpha=30)", &[2])
+    },
+    Row {
+        eval_args: &["--agent", "rule", "--last-mile", "greedy-confidence"],
+        ours: true,
+        ..row("rule-greedy-lm", "Rule* + greedy L-M", &[2])
+    },
+];
+
+impl Row {
+    /// The paper's value in `mode` (`None`: the paper does not report it).
+    pub fn paper_value(&self, mode: PerceptionMode) -> Option<PaperValue> {
+        match mode {
+            PerceptionMode::Gt => self.paper[0],
+            _ => self.paper[1],
+        }
+    }
+
+    /// The row's run directory name in `mode` (`rule-lm-gt`).
+    pub fn run_name(&self, mode: PerceptionMode) -> String {
+        let m = match mode {
+            PerceptionMode::Gt => "gt",
+            PerceptionMode::SimDetector => "det",
+            PerceptionMode::Onnx => "onnx",
+        };
+        format!("{}-{m}", self.key)
+    }
+}
+
+/// The row with `key`.
+pub fn row_by_key(key: &str) -> Option<&'static Row> {
+    ROWS.iter().find(|r| r.key == key)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Keys are unique; every row the project can run names its arguments; every shipped file a
+    /// row needs appears in its arguments; every paper row has a paper value in each of its modes.
+    #[test]
+    fn the_catalogue_is_consistent() {
+        let mut keys: Vec<_> = ROWS.iter().map(|r| r.key).collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), ROWS.len());
+        for r in ROWS {
+            assert_eq!(r.missing.is_none(), !r.eval_args.is_empty(), "{}", r.key);
+            for n in r.needs {
+                assert!(r.eval_args.contains(n), "{} needs {n}", r.key);
+            }
+            if !r.ours {
+                assert!(r.paper.iter().any(Option::is_some), "{}", r.key);
+            }
+        }
+        assert_eq!(row_by_key("rule-lm").unwrap().name, "Rule* + L-M");
+        assert_eq!(row_by_key("rule").unwrap().run_name(DET), "rule-det");
+    }
+}

@@ -33,8 +33,7 @@ fn the_shipped_config_holds_the_defaults() {
 /// refinements: it differs from the defaults in those four fields and nowhere else.
 #[test]
 fn uniteam_is_rule_star_without_its_refinements() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/uniteam.toml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/uniteam.toml");
     let uniteam = RuleConfig::from_toml_file(&path).unwrap();
     assert_eq!(uniteam.min_object_frames, 1);
     assert!(!uniteam.fall_back_to_any_object && !uniteam.forget_collision_marks);

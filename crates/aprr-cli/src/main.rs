@@ -1,5 +1,5 @@
 //! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench,
-//! calibrate-detector, collect, compare).
+//! calibrate-detector, collect, compare, reproduce).
 
 mod alloc_counter;
 mod bench_map;
@@ -14,6 +14,7 @@ mod cmd_episodes;
 mod cmd_eval;
 mod cmd_render;
 mod cmd_render_map;
+mod cmd_reproduce;
 mod cmd_table;
 mod cmd_train;
 mod png;
@@ -49,6 +50,9 @@ enum Command {
     Table(cmd_table::Args),
     /// Two runs on the same episodes: differences with paired bootstrap intervals, McNemar
     Compare(cmd_compare::Args),
+    /// The paper's Tables 1 and 2: every row the project can run, in both perception modes,
+    /// with 95% intervals, paired differences to Rule* and the paper's claims checked.
+    Reproduce(cmd_reproduce::Args),
     /// Speed benchmarks.
     Bench(cmd_bench::Args),
     /// Precision, recall and false positives of the simulated detector against its threshold.
@@ -79,6 +83,7 @@ fn main() -> Result<()> {
         Command::Eval(a) => cmd_eval::run(*a),
         Command::Table(a) => cmd_table::run(a),
         Command::Compare(a) => cmd_compare::run(a),
+        Command::Reproduce(a) => cmd_reproduce::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
         Command::Collect(a) => cmd_collect::run(a),

@@ -18,8 +18,8 @@ pub use error::{EvalError, EvalResult};
 pub use evaluation::{EvalConfig, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};
 pub use paired::{
-    BOOTSTRAP_RESAMPLES, McNemar, MeanInterval, PairedDifference, bootstrap_mean, match_episodes, mcnemar, paired_bootstrap,
-    percentile,
+    BOOTSTRAP_RESAMPLES, McNemar, MeanInterval, PairedDifference, bootstrap_mean, match_episodes,
+    mcnemar, paired_bootstrap, percentile,
 };
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;

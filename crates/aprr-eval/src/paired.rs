@@ -203,7 +203,10 @@ mod tests {
         let v: Vec<f64> = (0..400).map(|i| (i % 2) as f64).collect();
         let m = bootstrap_mean(&v);
         assert_eq!(m.mean, 0.5);
-        assert!((m.low - 0.451).abs() < 0.01 && (m.high - 0.549).abs() < 0.01, "{m:?}");
+        assert!(
+            (m.low - 0.451).abs() < 0.01 && (m.high - 0.549).abs() < 0.01,
+            "{m:?}"
+        );
         assert!(bootstrap_mean(&[]).mean.is_nan());
     }
 }

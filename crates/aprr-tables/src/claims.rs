@@ -90,7 +90,12 @@ pub const CLAIMS: &[Claim] = &[
     claim("L-M raises Rule*'s SR", ("rule-lm", GT), ("rule", GT), Sr),
     claim("L-M raises Rule*'s SR", ("rule-lm", DET), ("rule", DET), Sr),
     claim("L-M raises Rule*'s PIC", ("rule-lm", GT), ("rule", GT), Pic),
-    claim("L-M raises Rule*'s PIC", ("rule-lm", DET), ("rule", DET), Pic),
+    claim(
+        "L-M raises Rule*'s PIC",
+        ("rule-lm", DET),
+        ("rule", DET),
+        Pic,
+    ),
     claim("L-M raises RL*'s SR", ("rl-lm", GT), ("rl", GT), Sr),
     claim("L-M raises RL*'s SR", ("rl-lm", DET), ("rl", DET), Sr),
     claim("L-M raises RL*'s PIC", ("rl-lm", GT), ("rl", GT), Pic),

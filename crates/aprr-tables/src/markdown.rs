@@ -10,13 +10,7 @@ use std::fmt::Write;
 const MODES: [&str; 2] = ["sim-detector", "gt"];
 
 fn ci(m: MeanInterval, digits: usize) -> String {
-    format!(
-        "{:.d$} [{:.d$}, {:.d$}]",
-        m.mean,
-        m.low,
-        m.high,
-        d = digits
-    )
+    format!("{:.d$} [{:.d$}, {:.d$}]", m.mean, m.low, m.high, d = digits)
 }
 
 fn diff(d: PairedDifference, digits: usize) -> String {
@@ -29,12 +23,25 @@ fn diff(d: PairedDifference, digits: usize) -> String {
     )
 }
 
+/// A p-value: three decimals, or two significant digits below 0.001.
+fn pval(p: f64) -> String {
+    if p >= 0.001 {
+        format!("{p:.3}")
+    } else {
+        format!("{p:.1e}")
+    }
+}
+
 fn opt(v: Option<f32>, digits: usize) -> String {
     v.map_or("/".into(), |x| format!("{x:.digits$}"))
 }
 
 fn percep(e: &Entry) -> String {
-    let ours = if e.perception == "gt" { "GT" } else { "sim-det" };
+    let ours = if e.perception == "gt" {
+        "GT"
+    } else {
+        "sim-det"
+    };
     match e.paper {
         Some(p) if p.percep != "GT" => format!("{ours} ({})", p.percep),
         _ => ours.to_string(),
@@ -109,7 +116,7 @@ fn differences(s: &mut String, t: &Tables) {
             if let Some(p) = &e.vs_rule {
                 let _ = writeln!(
                     s,
-                    "| {} | {} | {} | {} | {} | {} / {} | {:.2e} |",
+                    "| {} | {} | {} | {} | {} | {} / {} | {} |",
                     method(e),
                     percep(e),
                     p.episodes,
@@ -117,7 +124,7 @@ fn differences(s: &mut String, t: &Tables) {
                     diff(p.pic, 4),
                     p.mcnemar.only_a,
                     p.mcnemar.only_b,
-                    p.mcnemar.p_value
+                    pval(p.mcnemar.p_value)
                 );
             }
         }
@@ -148,7 +155,7 @@ fn claims(s: &mut String, t: &Tables) {
                     ClaimMetric::Sr => (p.sr, 2),
                     ClaimMetric::Pic => (p.pic, 4),
                 };
-                (diff(d, digits), format!("{:.2e}", p.mcnemar.p_value))
+                (diff(d, digits), pval(p.mcnemar.p_value))
             }
             None => ("/".into(), "/".into()),
         };
@@ -171,7 +178,13 @@ fn commands(s: &mut String, t: &Tables) {
         } else {
             format!("`{}`", e.command)
         };
-        let _ = writeln!(s, "| {} | {} | {} | {cmd} |", method(e), percep(e), e.run_dir);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {cmd} |",
+            method(e),
+            percep(e),
+            e.run_dir
+        );
     }
 }
 

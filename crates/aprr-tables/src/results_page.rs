@@ -60,7 +60,10 @@ mod tests {
             new,
             format!("# Results\nabove\n{BEGIN}\n### T\n#### Table 1\n| a |\n{END}\nbelow\n")
         );
-        assert_eq!(replace_section(&new, "# T\n## Table 1\n| a |").unwrap(), new);
+        assert_eq!(
+            replace_section(&new, "# T\n## Table 1\n| a |").unwrap(),
+            new
+        );
         assert_eq!(replace_section("no markers", "x"), Err(BEGIN));
         assert_eq!(replace_section(&format!("{BEGIN}\n"), "x"), Err(END));
     }

@@ -158,7 +158,11 @@ impl Tables {
     }
 }
 
-fn check(c: &Claim, better: Option<&Vec<EpisodeResult>>, worse: Option<&Vec<EpisodeResult>>) -> ClaimCheck {
+fn check(
+    c: &Claim,
+    better: Option<&Vec<EpisodeResult>>,
+    worse: Option<&Vec<EpisodeResult>>,
+) -> ClaimCheck {
     let p = match (better, worse) {
         (Some(b), Some(w)) => paired(w, b),
         _ => None,

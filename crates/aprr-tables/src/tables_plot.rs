@@ -50,12 +50,14 @@ fn panel<DB: DrawingBackend>(
         .margin(8)
         .x_label_area_size(36)
         .y_label_area_size(230)
-        .build_cartesian_2d(0f64..100f64, (0..n.max(1)).into_segmented())
+        // Two empty segments above the rows hold the legend.
+        .build_cartesian_2d(0f64..100f64, (0..n + 1).into_segmented())
         .map_err(drawing_error)?;
     chart
         .configure_mesh()
         .x_desc("SR (%)")
-        .y_labels(rows.len().max(1))
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_labels(rows.len() + 3)
         .y_label_formatter(&|v| match v {
             SegmentValue::CenterOf(i) => rows
                 .get((n - 1 - *i) as usize)
@@ -81,7 +83,11 @@ fn panel<DB: DrawingBackend>(
         }
         if let Some(p) = e.paper {
             chart
-                .draw_series([Cross::new((f64::from(p.sr), y(k)), 5, PAPER.stroke_width(2))])
+                .draw_series([Cross::new(
+                    (f64::from(p.sr), y(k)),
+                    5,
+                    PAPER.stroke_width(2),
+                )])
                 .map_err(drawing_error)?;
         }
     }
@@ -98,7 +104,7 @@ fn panel<DB: DrawingBackend>(
         .legend(|(x, y)| Cross::new((x + 8, y), 5, PAPER.stroke_width(2)));
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font((FONT, 13))
@@ -109,7 +115,7 @@ fn panel<DB: DrawingBackend>(
 impl Figure for TablesPlot<'_> {
     fn size(&self) -> (u32, u32) {
         let n = self.rows("gt").len().max(self.rows("sim-detector").len()) as u32;
-        (1400, 110 + ROW_PX * n.max(1))
+        (1400, 110 + ROW_PX * (n + 2))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {

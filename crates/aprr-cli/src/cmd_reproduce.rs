@@ -1,0 +1,189 @@
+//! `aprr reproduce`: every row of the paper's Tables 1 and 2 that the project can run, in both
+//! perception modes, each as the `aprr eval` of that row into its own resumable run directory,
+//! then `tables.md`, `tables.json` and `tables.png` (crate `aprr-tables`).
+
+use anyhow::{Context, Result, bail};
+use aprr_eval::{EpisodeResult, evaluate, read_results};
+use aprr_perception::PerceptionMode;
+use aprr_tables::{
+    ROWS, Row, RowRun, Tables, markdown, row_by_key, update_results_page, write_tables,
+};
+use clap::Parser;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `aprr reproduce`.
+#[derive(Parser)]
+pub struct Args {
+    /// The paper's tables to reproduce.
+    #[arg(long, value_delimiter = ',', default_values_t = [1u8, 2])]
+    tables: Vec<u8>,
+    /// Only these rows (keys, comma-separated: fbe, polo, uniteam, kuzhum, rule, rule-lm, rl,
+    /// rl-lm, aprr, aprr-conf0.3, aprr-alpha30, rule-conf0.3, rule-lm-alpha30, rule-greedy-lm).
+    #[arg(long, value_delimiter = ',')]
+    rows: Option<Vec<String>>,
+    /// Output directory: `runs/<row>-<gt|det>/` per row, and the tables.
+    #[arg(long)]
+    out: PathBuf,
+    /// The first N val episodes per row (400: the whole split; 100: the quick version).
+    #[arg(long, default_value_t = 400)]
+    episodes: usize,
+    /// Worker threads of each evaluation.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Also rewrite the generated section of this results page (e.g. docs/RESULTS.md) with
+    /// `tables.md`.
+    #[arg(long)]
+    update_results: Option<PathBuf>,
+}
+
+/// The rows of `a`, in the catalogue's order.
+fn selected_rows(a: &Args) -> Result<Vec<&'static Row>> {
+    for t in &a.tables {
+        anyhow::ensure!(
+            matches!(t, 1 | 2),
+            "--tables {t}: the paper has Tables 1 and 2"
+        );
+    }
+    let keys: Option<BTreeSet<&str>> = a
+        .rows
+        .as_ref()
+        .map(|v| v.iter().map(String::as_str).collect());
+    if let Some(keys) = &keys {
+        for k in keys {
+            if row_by_key(k).is_none() {
+                let all: Vec<&str> = ROWS.iter().map(|r| r.key).collect();
+                bail!("--rows: no row `{k}`; the rows are {}", all.join(", "));
+            }
+        }
+    }
+    Ok(ROWS
+        .iter()
+        .filter(|r| r.tables.iter().any(|t| a.tables.contains(t)))
+        .filter(|r| keys.as_ref().is_none_or(|k| k.contains(r.key)))
+        .collect())
+}
+
+/// The `aprr eval` arguments of `row` in `mode` (`resolve`: shipped files to their paths here).
+fn eval_args(
+    a: &Args,
+    row: &Row,
+    mode: PerceptionMode,
+    out: &Path,
+    resolve: bool,
+) -> Result<Vec<String>> {
+    let mut v = vec!["aprr".to_string(), "eval".to_string()];
+    for arg in row.eval_args {
+        v.push(if resolve && row.needs.contains(arg) {
+            crate::shipped::shipped_file(arg)?.display().to_string()
+        } else {
+            arg.to_string()
+        });
+    }
+    for (flag, value) in [
+        ("--perception", mode.name().to_string()),
+        ("--split", "val".to_string()),
+        ("--episodes", a.episodes.to_string()),
+        ("--threads", a.threads.to_string()),
+        ("--out", out.display().to_string()),
+    ] {
+        v.push(flag.into());
+        v.push(value);
+    }
+    Ok(v)
+}
+
+/// Runs `row` in `mode` (resuming its directory) and returns its first `episodes` results.
+fn run_row(a: &Args, row: &Row, mode: PerceptionMode, out: &Path) -> Result<Vec<EpisodeResult>> {
+    let args = eval_args(a, row, mode, out, true)?;
+    let parsed = crate::cmd_eval::Args::try_parse_from(&args[1..])
+        .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
+    let p = crate::cmd_eval::prepare(parsed)?;
+    evaluate(&p.config, p.split.name(), &p.episodes)?;
+    let wanted: BTreeSet<u32> = p.episodes.iter().map(|e| e.id.0).collect();
+    let all = read_results(&out.join("episodes.jsonl"))?;
+    Ok(all
+        .into_iter()
+        .filter(|r| wanted.contains(&r.episode))
+        .collect())
+}
+
+/// Why `row` cannot run here (`None`: it can).
+fn unavailable(row: &Row) -> Option<String> {
+    if let Some(why) = row.missing {
+        return Some(why.to_string());
+    }
+    row.needs
+        .iter()
+        .find(|n| crate::shipped::shipped_file(n).is_err())
+        .map(|n| format!("{n} is not shipped yet"))
+}
+
+pub fn run(a: Args) -> Result<()> {
+    anyhow::ensure!(
+        (1..=400).contains(&a.episodes),
+        "--episodes {}: the val split has 400 episodes (1..=400)",
+        a.episodes
+    );
+    let rows = selected_rows(&a)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
+    let start = Instant::now();
+    let jobs: Vec<(&Row, PerceptionMode)> = rows
+        .iter()
+        .flat_map(|r| r.modes.iter().map(move |m| (*r, *m)))
+        .collect();
+    let mut runs = Vec::new();
+    let mut timing = serde_json::Map::new();
+    for (k, (row, mode)) in jobs.iter().enumerate() {
+        let run_dir = format!("runs/{}", row.run_name(*mode));
+        let out = a.out.join(&run_dir);
+        let command = eval_args(&a, row, *mode, &out, false)?.join(" ");
+        let t = Instant::now();
+        let outcome = match unavailable(row) {
+            Some(why) => Err(why),
+            None => Ok(run_row(&a, row, *mode, &out)?),
+        };
+        let wall = t.elapsed().as_secs_f64();
+        println!(
+            "[{}/{}] {} ({}): {} ({wall:.0} s)",
+            k + 1,
+            jobs.len(),
+            row.name,
+            mode.name(),
+            match &outcome {
+                Ok(r) => format!(
+                    "SR {:.1}% on {} episodes",
+                    100.0 * r.iter().filter(|e| e.metrics.success).count() as f64
+                        / r.len().max(1) as f64,
+                    r.len()
+                ),
+                Err(why) => format!("not available: {why}"),
+            }
+        );
+        timing.insert(run_dir.clone(), wall.into());
+        runs.push(RowRun {
+            row,
+            mode: *mode,
+            run_dir,
+            command,
+            outcome,
+        });
+    }
+    let tables = Tables::build(a.episodes, &runs);
+    write_tables(&a.out, &tables)?;
+    if let Some(page) = &a.update_results {
+        update_results_page(page, &markdown(&tables))?;
+    }
+    let total = start.elapsed().as_secs_f64();
+    timing.insert("total".into(), total.into());
+    let timing_path = a.out.join("timing.json");
+    std::fs::write(&timing_path, serde_json::to_string_pretty(&timing)? + "\n")
+        .with_context(|| format!("writing {}", timing_path.display()))?;
+    println!(
+        "wrote {0}/tables.md, tables.json, tables.png, timing.json ({total:.0} s in all)",
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,97 @@
+//! `aprr reproduce` runs each row as the `aprr eval` of that row: the same episode lines (wall
+//! times aside); a resumed reproduce writes the same tables; a row the project lacks is listed as
+//! not available, never dropped.
+
+mod common;
+use common::aprr;
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aprr-reproduce-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    d
+}
+
+/// The episode lines of a run directory without their wall times.
+fn episode_lines(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("wall_s");
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
+    let out = tmp("tables");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/uniteam.toml");
+    let reproduce = [
+        "reproduce",
+        "--tables",
+        "1",
+        "--rows",
+        "uniteam,rule,polo",
+        "--episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (ok, text) = aprr(&reproduce);
+    assert!(ok, "{text}");
+    let eval = tmp("eval");
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--agent-config",
+        config.to_str().unwrap(),
+        "--name",
+        "UniTeam",
+        "--perception",
+        "sim-detector",
+        "--split",
+        "val",
+        "--episodes",
+        "2",
+        "--out",
+        eval.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert_eq!(
+        episode_lines(&out.join("runs/uniteam-det")),
+        episode_lines(&eval)
+    );
+    let tables = std::fs::read_to_string(out.join("tables.md")).unwrap();
+    assert!(tables.contains("| PoLo | GT | not available: "), "{tables}");
+    assert!(
+        tables.contains("| Rule* > UniTeam (SR) | sim-det |"),
+        "{tables}"
+    );
+    assert!(out.join("tables.png").is_file());
+    let json = std::fs::read_to_string(out.join("tables.json")).unwrap();
+    let (ok, text) = aprr(&reproduce);
+    assert!(ok, "{text}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("tables.json")).unwrap(),
+        json
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("tables.md")).unwrap(),
+        tables
+    );
+    let (ok, text) = aprr(&[
+        "reproduce",
+        "--rows",
+        "nope",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && text.contains("no row `nope`; the rows are fbe, polo"),
+        "{text}"
+    );
+}

@@ -59,6 +59,8 @@ pub trait Agent: Send {
 pub enum AgentKind {
     /// Frontier-based exploration.
     Fbe,
+    /// PoLo (ours, after Wang & Soh 2024): FBE with frontiers ranked by an object-location prior.
+    Polo,
     /// Rule*, the refined home-robot heuristic.
     Rule,
     /// RL*, the end-to-end PPO policy (a trained checkpoint, in `aprr-policy`).
@@ -70,6 +72,7 @@ impl AgentKind {
     pub fn name(self) -> &'static str {
         match self {
             AgentKind::Fbe => "fbe",
+            AgentKind::Polo => "polo",
             AgentKind::Rule => "rule",
             AgentKind::Rl => "rl",
         }
@@ -81,10 +84,11 @@ impl FromStr for AgentKind {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "fbe" => Ok(AgentKind::Fbe),
+            "polo" => Ok(AgentKind::Polo),
             "rule" => Ok(AgentKind::Rule),
             "rl" => Ok(AgentKind::Rl),
             _ => Err(format!(
-                "unknown agent `{s}`: expected `fbe`, `rule` or `rl`"
+                "unknown agent `{s}`: expected `fbe`, `polo`, `rule` or `rl`"
             )),
         }
     }

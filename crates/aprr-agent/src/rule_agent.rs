@@ -13,12 +13,15 @@
 
 use crate::agent::{Agent, Percept};
 use crate::goal_cells::{object_on_start_receptacle, start_receptacles_not_close};
+use crate::polo_frontier::{PoloConfig, PoloRanker};
+use crate::polo_prior::PoloPrior;
 use crate::stop_rule::heading_error_to;
 use aprr_map::{GoalSpec, MapConfig, Plan, Planner, PlannerConfig, SemanticMap};
 use aprr_perception::Vocabulary;
 use aprr_types::{Action, Goal};
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Rule* parameters (`configs/rule.toml`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,6 +70,8 @@ pub struct RuleConfig {
     pub loop_visits: u16,
     /// Radius of the blacklisted disk around a failing goal, metres (0.5).
     pub blacklist_radius_m: f32,
+    /// PoLo's frontier ranking (off: the nearest frontier).
+    pub polo: PoloConfig,
     /// The map.
     pub map: MapConfig,
     /// The planner.
@@ -93,6 +98,7 @@ impl Default for RuleConfig {
             stuck_distance_m: 0.3,
             loop_visits: 24,
             blacklist_radius_m: 0.5,
+            polo: PoloConfig::default(),
             map: MapConfig::default(),
             planner: PlannerConfig::default(),
         }
@@ -138,6 +144,20 @@ impl RuleConfig {
         )
         .map_err(range)?;
         check_f32("stop_facing_deg", self.stop_facing_deg, 0.5, 180.0).map_err(range)?;
+        check_f32(
+            "polo.distance_scale_m",
+            self.polo.distance_scale_m,
+            0.1,
+            100.0,
+        )
+        .map_err(range)?;
+        check_count(
+            "polo.min_cluster_cells",
+            self.polo.min_cluster_cells,
+            1,
+            10_000,
+        )
+        .map_err(range)?;
         check_count("stuck_window", self.stuck_window, 1, 100_000).map_err(range)?;
         check_count("loop_visits", self.loop_visits, 1, u16::MAX).map_err(range)?;
         self.map.validate()?;
@@ -154,6 +174,20 @@ impl RuleConfig {
             blacklist_failing_goals: false,
             blocked_near_object_m: 1.0,
             ..Self::default()
+        }
+    }
+
+    /// The PoLo baseline (ours): FBE whose frontiers are ranked by the object-location prior
+    /// against their distance instead of taken nearest first; a frontier it is stuck or
+    /// looping on is blacklisted (a ranked goal, unlike the nearest, does not move by itself).
+    pub fn polo() -> Self {
+        Self {
+            polo: PoloConfig {
+                enabled: true,
+                ..PoloConfig::default()
+            },
+            blacklist_failing_goals: true,
+            ..Self::fbe()
         }
     }
 }
@@ -191,11 +225,38 @@ pub struct RuleAgent {
     search_turns: u32,
     /// The cell and its visit count when a goal was last given up there (loop detection).
     loop_mark: (usize, u16),
+    /// PoLo's frontier ranking (`polo.enabled`).
+    polo: Option<PoloRanker>,
 }
 
 impl RuleAgent {
-    /// An agent with `config` (its map configuration validated).
+    /// An agent with `config` (its map configuration validated); PoLo's ranking needs its
+    /// prior ([`RuleAgent::with_polo_prior`]).
     pub fn new(config: RuleConfig) -> Result<Self, aprr_map::MapError> {
+        if config.polo.enabled {
+            return Err(aprr_map::MapError::Config {
+                field: "polo.enabled".into(),
+                message: "PoLo's frontier ranking needs its prior (models/polo_prior.json): \
+                          RuleAgent::with_polo_prior"
+                    .into(),
+            });
+        }
+        Self::build(config, None)
+    }
+
+    /// An agent with `config` whose frontiers, when `polo.enabled`, are ranked by `prior`.
+    pub fn with_polo_prior(
+        config: RuleConfig,
+        prior: Arc<PoloPrior>,
+    ) -> Result<Self, aprr_map::MapError> {
+        let ranker = config
+            .polo
+            .enabled
+            .then(|| PoloRanker::new(config.polo.clone(), prior));
+        Self::build(config, ranker)
+    }
+
+    fn build(config: RuleConfig, polo: Option<PoloRanker>) -> Result<Self, aprr_map::MapError> {
         config.validate()?;
         let map = SemanticMap::new(config.map.clone())?;
         let n = map.layer(aprr_map::Channel::Obstacle).len();
@@ -218,6 +279,7 @@ impl RuleAgent {
             target_visible: false,
             search_turns: 0,
             loop_mark: (usize::MAX, 0),
+            polo,
         })
     }
 
@@ -311,6 +373,9 @@ impl RuleAgent {
         if target.is_none() {
             self.map.frontier(&mut cells);
             cells.retain(|&k| self.blacklist[k] == 0);
+            if let Some(polo) = &mut self.polo {
+                polo.keep_best(&self.map, &mut cells);
+            }
             target = (!cells.is_empty()).then_some(Target::Frontier);
         }
         if target.is_none() && self.config.fall_back_to_any_object {
@@ -337,7 +402,7 @@ impl RuleAgent {
                 self.stop_reason = Some("nothing_left_to_explore");
                 return Action::Stop;
             };
-            let cells = std::mem::take(&mut self.cells);
+            let mut cells = std::mem::take(&mut self.cells);
             let radius = match target {
                 Target::Object => self.config.object_radius_m,
                 Target::Receptacle => self.config.receptacle_radius_m,
@@ -346,6 +411,12 @@ impl RuleAgent {
             let mut plan = self.plan_to(&cells, radius);
             if plan.no_path && target == Target::Object {
                 plan = self.plan_to(&cells, self.config.object_far_radius_m);
+            }
+            if plan.no_path && target == Target::Frontier && self.polo.is_some() {
+                // PoLo's cluster cannot be reached: the nearest reachable frontier (FBE's).
+                self.map.frontier(&mut cells);
+                cells.retain(|&k| self.blacklist[k] == 0);
+                plan = self.plan_to(&cells, 0.0);
             }
             self.last_target = Some(match target {
                 Target::Object => "object",
@@ -493,6 +564,9 @@ impl Agent for RuleAgent {
         self.target_visible = false;
         self.search_turns = 0;
         self.loop_mark = (usize::MAX, 0);
+        if let Some(polo) = &mut self.polo {
+            polo.reset(&goal);
+        }
     }
 
     fn act(&mut self, percept: &Percept<'_>) -> Action {

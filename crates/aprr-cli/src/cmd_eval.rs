@@ -102,6 +102,10 @@ pub struct Args {
     /// How the learned last mile picks actions (the values of --rl-actions).
     #[arg(long, default_value = "auto")]
     last_mile_actions: String,
+    /// PoLo's object-location prior, for `--agent polo` (default: the shipped
+    /// models/polo_prior.json, counted on the train homes by `aprr polo-prior`).
+    #[arg(long)]
+    polo_prior: Option<PathBuf>,
     /// The method's name in summaries and tables (default: from --agent and --last-mile, e.g.
     /// `Rule* + L-M`); e.g. `UniTeam` for `--agent-config configs/uniteam.toml`.
     #[arg(long)]
@@ -233,6 +237,11 @@ pub fn prepare(a: Args) -> Result<Prepared> {
         episode_source,
         binary: crate::binary_id(),
         force_new: a.force_new,
+        polo_prior: match (&a.polo_prior, agent) {
+            (Some(p), _) => p.clone(),
+            (None, AgentKind::Polo) => crate::shipped::shipped_file("models/polo_prior.json")?,
+            (None, _) => PathBuf::from("models/polo_prior.json"),
+        },
         name: a.name,
     };
     Ok(Prepared {

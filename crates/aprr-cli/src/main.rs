@@ -1,5 +1,5 @@
 //! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench,
-//! calibrate-detector, collect, compare, reproduce).
+//! calibrate-detector, collect, compare, reproduce, polo-prior).
 
 mod alloc_counter;
 mod bench_map;
@@ -12,6 +12,7 @@ mod cmd_compare;
 mod cmd_curve;
 mod cmd_episodes;
 mod cmd_eval;
+mod cmd_polo_prior;
 mod cmd_render;
 mod cmd_render_map;
 mod cmd_reproduce;
@@ -59,6 +60,8 @@ enum Command {
     CalibrateDetector(cmd_calibrate::Args),
     /// Detector training frames with instance labels (YOLO-seg or COCO) from train homes.
     Collect(cmd_collect::Args),
+    /// Count PoLo's object-location prior on the train homes (models/polo_prior.json).
+    PoloPrior(cmd_polo_prior::Args),
     /// Train a policy with PPO (RL*: configs/rl_star.toml).
     Train(cmd_train::Args),
     /// Redraw a training run's learning curves from its metrics.jsonl.
@@ -87,6 +90,7 @@ fn main() -> Result<()> {
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),
         Command::Collect(a) => cmd_collect::run(a),
+        Command::PoloPrior(a) => cmd_polo_prior::run(a),
         Command::Train(a) => cmd_train::run(a),
         Command::Curve(a) => cmd_curve::run(a),
     }

@@ -66,7 +66,10 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         episode_lines(&eval)
     );
     let tables = std::fs::read_to_string(out.join("tables.md")).unwrap();
-    assert!(tables.contains("| PoLo | GT | not available: "), "{tables}");
+    assert!(
+        tables.contains("| KuzHum | sim-det (YS*+Detic) | not available: "),
+        "{tables}"
+    );
     assert!(
         tables.contains("| Rule* > UniTeam (SR) | sim-det |"),
         "{tables}"

@@ -85,6 +85,8 @@ pub struct EvalConfig {
     /// How the learned last mile turns its distribution into an action (`auto`: sampled, or its
     /// STOP head at 0.5 when it has one).
     pub last_mile_actions: ActionSelection,
+    /// PoLo's object-location prior (`AgentKind::Polo`; default `models/polo_prior.json`).
+    pub polo_prior: PathBuf,
     /// The method's name in summaries and tables (`None`: from the agent and the last mile,
     /// e.g. `Rule* + L-M`; a Rule* config such as UniTeam's names itself).
     pub name: Option<String>,
@@ -98,6 +100,7 @@ fn agent_name(config: &EvalConfig) -> String {
     }
     let agent = match config.agent {
         AgentKind::Fbe => "FBE",
+        AgentKind::Polo => "PoLo",
         AgentKind::Rule => "Rule*",
         AgentKind::Rl => "RL*",
     };
@@ -118,11 +121,24 @@ fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
             planner: config.rule.planner.clone(),
             ..RuleConfig::fbe()
         }),
+        AgentKind::Polo => Some(RuleConfig {
+            map: config.rule.map.clone(),
+            planner: config.rule.planner.clone(),
+            polo: aprr_agent::PoloConfig {
+                enabled: true,
+                ..config.rule.polo.clone()
+            },
+            ..RuleConfig::polo()
+        }),
     }
 }
 
 fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     if let Some(rule) = rule_config(config) {
+        if rule.polo.enabled {
+            let prior = read_polo_prior(&config.polo_prior)?;
+            return Ok(Box::new(RuleAgent::with_polo_prior(rule, prior)?));
+        }
         return Ok(Box::new(RuleAgent::new(rule)?));
     }
     if !config.checkpoint.exists() {
@@ -136,6 +152,18 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
         .map_err(|e| EvalError::Invalid(e.to_string()))?;
     Ok(Box::new(agent))
+}
+
+/// PoLo's prior file, read and checked.
+fn read_polo_prior(path: &Path) -> EvalResult<Arc<aprr_agent::PoloPrior>> {
+    if !path.exists() {
+        return Err(EvalError::Invalid(format!(
+            "{}: no such PoLo prior (the shipped one is models/polo_prior.json; `aprr polo-prior` \
+             counts it on the train homes)",
+            path.display()
+        )));
+    }
+    Ok(Arc::new(aprr_agent::PoloPrior::from_json_file(path)?))
 }
 
 /// The last-mile agent of `config` (`None` without one).

@@ -67,6 +67,9 @@ pub struct RunManifest {
     /// config, the learned one's checkpoint with its SHA-256 and action selection).
     #[serde(default)]
     pub last_mile_config: Value,
+    /// PoLo's prior file and its SHA-256 (PoLo only; absent in runs written before it existed).
+    #[serde(default)]
+    pub polo_prior: Option<(String, String)>,
     /// The binary that wrote the run (`aprr 0.1.0, git <commit>`); recorded, not compared.
     pub binary: String,
 }
@@ -105,6 +108,13 @@ impl RunManifest {
         } else {
             None
         };
+        let polo_prior = if config.agent == AgentKind::Polo {
+            let hash =
+                sha256_file(&config.polo_prior).map_err(|e| EvalError::Invalid(e.to_string()))?;
+            Some((config.polo_prior.display().to_string(), hash))
+        } else {
+            None
+        };
         let onnx_model = match (&config.perception.onnx_model, config.perception.mode) {
             (Some((model, classes, _)), PerceptionMode::Onnx) => Some(
                 [model, classes]
@@ -137,6 +147,7 @@ impl RunManifest {
             checkpoint,
             rl_actions: rl.then(|| format!("{:?}", config.rl_actions)),
             onnx_model,
+            polo_prior,
             last_mile: (config.last_mile != LastMileKind::None)
                 .then(|| config.last_mile.name().to_string()),
             last_mile_config: match config.last_mile {

@@ -80,6 +80,8 @@ pub struct SemanticMap {
     object_hits: Vec<u8>,
     /// The last frame (1-based) that counted in `object_hits` for each cell.
     object_frame: Vec<u32>,
+    /// The receptacle category last projected into each cell, as 1 + its index (0: none).
+    receptacle_category: Vec<u8>,
     visits: Vec<u16>,
     density: Vec<u16>,
     pose: Pose2,
@@ -130,6 +132,7 @@ impl SemanticMap {
             collision_marks: 0,
             object_hits: vec![0; n * n],
             object_frame: vec![0; n * n],
+            receptacle_category: vec![0; n * n],
             visits: vec![0; n * n],
             density: vec![0; n * n],
             geometry,
@@ -156,6 +159,7 @@ impl SemanticMap {
         self.collision_marks = 0;
         self.object_hits.fill(0);
         self.object_frame.fill(0);
+        self.receptacle_category.fill(0);
         self.visits.fill(0);
         self.density.fill(0);
         self.pose = Pose2::default();
@@ -285,6 +289,12 @@ impl SemanticMap {
     /// at 255): agents can ignore one-frame detections, which is what false positives are.
     pub fn object_hits(&self) -> &[u8] {
         &self.object_hits
+    }
+
+    /// The receptacle category seen last in each cell, `[rows, cols]`, as 1 + its
+    /// `ReceptacleCategory` index (0: none seen): what a location prior (PoLo) reads.
+    pub fn receptacle_categories(&self) -> &[u8] {
+        &self.receptacle_category
     }
 
     /// Whether any collision mark is set.
@@ -440,6 +450,10 @@ impl SemanticMap {
                 continue;
             };
             let layer = Channel::of_role(role) as usize;
+            let receptacle = match det.category {
+                aprr_perception::Category::Receptacle(r) => r.index() as u8 + 1,
+                aprr_perception::Category::Object(_) => 0,
+            };
             let valid = |d: f32| d > 0.0 && d <= self.config.max_depth_m;
             let band = if role == GoalRole::Object {
                 depths.clear();
@@ -470,6 +484,9 @@ impl SemanticMap {
                 let (p, _) = self.point(i as usize, d);
                 if let Some(k) = self.cell_index(p) {
                     self.layers[layer][k] = 1;
+                    if receptacle > 0 {
+                        self.receptacle_category[k] = receptacle;
+                    }
                     // Count each cell once per frame: in how many frames the target was seen there.
                     if role == GoalRole::Object && self.object_frame[k] != self.steps + 1 {
                         self.object_frame[k] = self.steps + 1;

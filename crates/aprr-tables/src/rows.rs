@@ -69,6 +69,7 @@ const LAST_MILE: &str = "models/last_mile.safetensors";
 const LAST_MILE_30: &str = "models/last_mile_alpha30.safetensors";
 const RL_STAR: &str = "models/rl_star.safetensors";
 const UNITEAM: &str = "configs/uniteam.toml";
+const POLO_PRIOR: &str = "models/polo_prior.json";
 
 const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Row {
     Row {
@@ -92,7 +93,8 @@ pub const ROWS: &[Row] = &[
         ..row("fbe", "FBE", &[1])
     },
     Row {
-        missing: Some("PoLo's object-location prior is not implemented yet (issue 19)"),
+        eval_args: &["--agent", "polo", "--polo-prior", POLO_PRIOR],
+        needs: &[POLO_PRIOR],
         paper: [paper_sr(56.7, "GT"), paper_sr(20.3, "Detic")],
         ..row("polo", "PoLo", &[1])
     },

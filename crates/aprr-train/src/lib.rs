@@ -15,6 +15,7 @@ mod last_mile_reward;
 mod last_mile_task;
 mod learning_curve;
 mod objectnav_envs;
+mod polo_prior_counts;
 mod ppo;
 mod ppo_loss;
 mod rollout;
@@ -41,6 +42,7 @@ pub use last_mile_reward::{
 pub use last_mile_task::LastMileTaskConfig;
 pub use learning_curve::{write_learning_curve, write_learning_curves};
 pub use objectnav_envs::ObjectNavEnvs;
+pub use polo_prior_counts::count_polo_prior;
 pub use ppo::PpoStats;
 pub use ppo_loss::{LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss};
 pub use rollout::{Rollout, explained_variance};

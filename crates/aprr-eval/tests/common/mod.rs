@@ -63,6 +63,7 @@ pub fn eval_config(
         greedy: aprr_agent::GreedyConfig::default(),
         last_mile_checkpoint: PathBuf::from("models/last_mile.safetensors"),
         last_mile_actions: aprr_policy::ActionSelection::Auto,
+        polo_prior: PathBuf::from("models/polo_prior.json"),
         name: None,
     }
 }

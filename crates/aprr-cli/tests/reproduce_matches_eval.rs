@@ -34,7 +34,7 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         "--tables",
         "1",
         "--rows",
-        "uniteam,rule,polo",
+        "uniteam,rule,kuzhum",
         "--episodes",
         "2",
         "--out",

@@ -31,7 +31,7 @@ fn check(path: &Path) -> Result<(), String> {
         "map.toml" => MapFile::from_toml_file(path)
             .map(drop)
             .map_err(|e| e.to_string()),
-        "rule.toml" => RuleConfig::from_toml_file(path)
+        "rule.toml" | "uniteam.toml" => RuleConfig::from_toml_file(path)
             .map(drop)
             .map_err(|e| e.to_string()),
         "sim_detector.toml" => SimDetectorConfig::from_toml_file(path)
@@ -59,9 +59,9 @@ fn every_shipped_config_parses_and_validates() {
             checked += 1;
         }
     }
-    // sim, map, rule, detector, five train configs (RL*: three, the last mile: two) and nine
-    // experiments.
-    assert_eq!(checked, 18);
+    // sim, map, rule, uniteam, detector, five train configs (RL*: three, the last mile: two) and
+    // nine experiments.
+    assert_eq!(checked, 19);
 }
 
 #[test]

@@ -6,7 +6,8 @@ use anyhow::{Context, Result, bail};
 use aprr_eval::{EpisodeResult, evaluate, read_results};
 use aprr_perception::PerceptionMode;
 use aprr_tables::{
-    ROWS, Row, RowRun, Tables, markdown, row_by_key, update_results_page, write_tables,
+    ROWS, Row, RowRun, SeedRun, Tables, markdown, row_by_key, seed_spreads, update_results_page,
+    write_tables,
 };
 use clap::Parser;
 use std::collections::BTreeSet;
@@ -32,6 +33,13 @@ pub struct Args {
     /// Worker threads of each evaluation.
     #[arg(long, default_value_t = 2)]
     threads: usize,
+    /// Retrain the learned part of each selected row that has one (the last mile) with seeds
+    /// 0..N, evaluate each, and report the spread across seeds (0: the shipped weights only).
+    #[arg(long, default_value_t = 0)]
+    train_seeds: u64,
+    /// Budget of each retraining in env steps (default: its training config's).
+    #[arg(long)]
+    train_env_steps: Option<u64>,
     /// Also rewrite the generated section of this results page (e.g. docs/RESULTS.md) with
     /// `tables.md`.
     #[arg(long)]
@@ -65,17 +73,22 @@ fn selected_rows(a: &Args) -> Result<Vec<&'static Row>> {
         .collect())
 }
 
-/// The `aprr eval` arguments of `row` in `mode` (`resolve`: shipped files to their paths here).
+/// The `aprr eval` arguments of `row` in `mode` (`resolve`: shipped files to their paths here;
+/// `weights`: the retrained weights that replace the row's shipped ones).
 fn eval_args(
     a: &Args,
     row: &Row,
     mode: PerceptionMode,
     out: &Path,
     resolve: bool,
+    weights: Option<&Path>,
 ) -> Result<Vec<String>> {
     let mut v = vec!["aprr".to_string(), "eval".to_string()];
     for arg in row.eval_args {
-        v.push(if resolve && row.needs.contains(arg) {
+        let retrained = row.retrain.filter(|t| t.weights == *arg).and(weights);
+        v.push(if let Some(w) = retrained {
+            w.display().to_string()
+        } else if resolve && row.needs.contains(arg) {
             crate::shipped::shipped_file(arg)?.display().to_string()
         } else {
             arg.to_string()
@@ -95,8 +108,14 @@ fn eval_args(
 }
 
 /// Runs `row` in `mode` (resuming its directory) and returns its first `episodes` results.
-fn run_row(a: &Args, row: &Row, mode: PerceptionMode, out: &Path) -> Result<Vec<EpisodeResult>> {
-    let args = eval_args(a, row, mode, out, true)?;
+fn run_row(
+    a: &Args,
+    row: &Row,
+    mode: PerceptionMode,
+    out: &Path,
+    weights: Option<&Path>,
+) -> Result<Vec<EpisodeResult>> {
+    let args = eval_args(a, row, mode, out, true, weights)?;
     let parsed = crate::cmd_eval::Args::try_parse_from(&args[1..])
         .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
     let p = crate::cmd_eval::prepare(parsed)?;
@@ -139,11 +158,11 @@ pub fn run(a: Args) -> Result<()> {
     for (k, (row, mode)) in jobs.iter().enumerate() {
         let run_dir = format!("runs/{}", row.run_name(*mode));
         let out = a.out.join(&run_dir);
-        let command = eval_args(&a, row, *mode, &out, false)?.join(" ");
+        let command = eval_args(&a, row, *mode, &out, false, None)?.join(" ");
         let t = Instant::now();
         let outcome = match unavailable(row) {
             Some(why) => Err(why),
-            None => Ok(run_row(&a, row, *mode, &out)?),
+            None => Ok(run_row(&a, row, *mode, &out, None)?),
         };
         let wall = t.elapsed().as_secs_f64();
         println!(
@@ -171,7 +190,8 @@ pub fn run(a: Args) -> Result<()> {
             outcome,
         });
     }
-    let tables = Tables::build(a.episodes, &runs);
+    let seed_runs = retrain_rows(&a, &rows)?;
+    let tables = Tables::build(a.episodes, &runs).with_seeds(seed_spreads(&seed_runs));
     write_tables(&a.out, &tables)?;
     if let Some(page) = &a.update_results {
         update_results_page(page, &markdown(&tables))?;
@@ -186,4 +206,88 @@ pub fn run(a: Args) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// Trains `config` with `seed` into `dir` (kept: a finished run is reused, an interrupted one
+/// resumed) and returns its weights and the training's wall time.
+fn train_seed(a: &Args, config: &str, seed: u64, dir: &Path) -> Result<(PathBuf, f64)> {
+    let model = dir.join("model.safetensors");
+    let metrics = dir.join("metrics.jsonl");
+    if !model.exists() {
+        let mut args = vec!["train".to_string()];
+        if dir.join("checkpoint").exists() {
+            args.push("--resume".into());
+        } else {
+            args.push("--config".into());
+            args.push(crate::shipped::shipped_file(config)?.display().to_string());
+        }
+        for (flag, value) in [
+            ("--out", dir.display().to_string()),
+            ("--seed", seed.to_string()),
+            ("--threads", a.threads.to_string()),
+        ] {
+            args.push(flag.into());
+            args.push(value);
+        }
+        if let Some(n) = a.train_env_steps {
+            args.push("--total-env-steps".into());
+            args.push(n.to_string());
+        }
+        println!("training {config} with seed {seed} into {}", dir.display());
+        crate::cmd_train::run(crate::cmd_train::Args::try_parse_from(&args)?)?;
+    }
+    // The training's own clock: the last metrics line's wall time.
+    let text = std::fs::read_to_string(&metrics)
+        .with_context(|| format!("reading {}", metrics.display()))?;
+    let wall = text
+        .lines()
+        .last()
+        .and_then(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .and_then(|v| v["wall_s"].as_f64())
+        .unwrap_or(f64::NAN);
+    Ok((model, wall))
+}
+
+/// `--train-seeds`: every selected row with a learned part, retrained per seed and evaluated.
+fn retrain_rows(a: &Args, rows: &[&'static Row]) -> Result<Vec<SeedRun>> {
+    let mut out = Vec::new();
+    if a.train_seeds == 0 {
+        return Ok(out);
+    }
+    for row in rows {
+        let Some(retrain) = row.retrain else {
+            continue;
+        };
+        if unavailable(row).is_some() {
+            continue;
+        }
+        let stem = Path::new(retrain.config)
+            .file_stem()
+            .map_or("train".into(), |s| s.to_string_lossy().into_owned());
+        for seed in 0..a.train_seeds {
+            let dir = a.out.join(format!("train/{stem}-seed{seed}"));
+            let (weights, train_wall_s) = train_seed(a, retrain.config, seed, &dir)?;
+            for mode in row.modes {
+                let run = a
+                    .out
+                    .join(format!("runs/{}-seed{seed}", row.run_name(*mode)));
+                let results = run_row(a, row, *mode, &run, Some(&weights))?;
+                println!(
+                    "{} ({}), seed {seed}: SR {:.1}%",
+                    row.name,
+                    mode.name(),
+                    100.0 * results.iter().filter(|e| e.metrics.success).count() as f64
+                        / results.len().max(1) as f64
+                );
+                out.push(SeedRun {
+                    row,
+                    mode: *mode,
+                    seed,
+                    train_wall_s,
+                    results,
+                });
+            }
+        }
+    }
+    Ok(out)
 }

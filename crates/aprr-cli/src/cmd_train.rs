@@ -25,6 +25,9 @@ pub struct Args {
     /// Budget in environment steps (overrides the config's total_env_steps).
     #[arg(long)]
     total_env_steps: Option<u64>,
+    /// Seed of the run (overrides the config's `seed`): weights, sampling, the episode stream.
+    #[arg(long)]
+    seed: Option<u64>,
     /// Print the resolved config (the `base` chain merged, defaults filled in) and exit.
     #[arg(long)]
     print_config: bool,
@@ -43,15 +46,22 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(n) = a.total_env_steps {
         config.total_env_steps = n;
     }
+    if let Some(s) = a.seed {
+        config.seed = s;
+    }
     if a.print_config {
         print!("{}", config.to_toml()?);
         return Ok(());
     }
     let threads = crate::threads::capped(a.threads)?;
-    rayon::ThreadPoolBuilder::new()
+    // `aprr reproduce --train-seeds` trains after evaluating: the global pool then exists
+    // already, with the same thread count, and is kept.
+    let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build_global()
-        .context("could not start the worker threads")?;
+        .build_global();
+    if pool.is_err() && rayon::current_num_threads() != threads {
+        pool.context("could not start the worker threads")?;
+    }
     let name = a
         .out
         .file_name()

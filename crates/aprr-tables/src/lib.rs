@@ -10,6 +10,7 @@ mod markdown;
 mod results_page;
 mod row_metrics;
 mod rows;
+mod seed_spread;
 mod tables;
 mod tables_plot;
 
@@ -18,7 +19,8 @@ pub use error::{BEGIN, END, TablesError};
 pub use markdown::markdown;
 pub use results_page::{replace_section, update_results_page};
 pub use row_metrics::RowMetrics;
-pub use rows::{PaperValue, ROWS, Row, row_by_key};
+pub use rows::{PaperValue, ROWS, Retrain, Row, row_by_key};
+pub use seed_spread::{SeedRun, SeedSpread, seed_spreads};
 pub use tables::{ClaimCheck, Entry, Paired, RowRun, Tables, paired};
 pub use tables_plot::TablesPlot;
 

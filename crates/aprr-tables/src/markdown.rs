@@ -170,6 +170,40 @@ fn claims(s: &mut String, t: &Tables) {
     s.push('\n');
 }
 
+fn seeds(s: &mut String, t: &Tables) {
+    if t.seeds.is_empty() {
+        return;
+    }
+    s.push_str("## Training-seed variance\n\n");
+    s.push_str("The learned part of each row retrained with each seed (`--train-seeds`), then evaluated on the same episodes.\n\n");
+    s.push_str("| Method | Percep | Seeds | SR per seed (%) | Mean | SD across seeds | Half-width across episodes (mean) | Training wall (s, per seed) |\n|---|---|---|---|---|---|---|---|\n");
+    for sp in &t.seeds {
+        let list = |v: &[f64], d: usize| {
+            v.iter()
+                .map(|x| format!("{x:.d$}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let percep = if sp.perception == "gt" {
+            "GT"
+        } else {
+            "sim-det"
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {percep} | {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+            sp.name,
+            sp.seeds.len(),
+            list(&sp.sr, 1),
+            sp.mean,
+            sp.sd,
+            sp.episode_half_width,
+            list(&sp.train_wall_s, 0)
+        );
+    }
+    s.push('\n');
+}
+
 fn commands(s: &mut String, t: &Tables) {
     s.push_str("## How each row was run\n\n| Row | Percep | Run directory | Command |\n|---|---|---|---|\n");
     for e in &t.entries {
@@ -206,6 +240,7 @@ pub fn markdown(t: &Tables) -> String {
     }
     differences(&mut s, t);
     claims(&mut s, t);
+    seeds(&mut s, t);
     commands(&mut s, t);
     s
 }

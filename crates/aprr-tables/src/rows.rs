@@ -18,6 +18,15 @@ pub struct PaperValue {
     pub percep: &'static str,
 }
 
+/// How to retrain a row's learned part with another seed (`aprr reproduce --train-seeds`).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Retrain {
+    /// The training config (`aprr train --config`).
+    pub config: &'static str,
+    /// The shipped weights in `eval_args` that a retrained run's `model.safetensors` replaces.
+    pub weights: &'static str,
+}
+
 /// One row of the tables.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Row {
@@ -37,6 +46,8 @@ pub struct Row {
     pub paper: [Option<PaperValue>; 2],
     /// The perception modes we run it in (the paper's, or both).
     pub modes: &'static [PerceptionMode],
+    /// Its learned part's training, for seed variance (`None`: nothing to retrain cheaply).
+    pub retrain: Option<Retrain>,
     /// A row of ours, not in the paper (a control the paper's claims need while its own row is
     /// missing, or a baseline a reviewer asks for).
     pub ours: bool,
@@ -81,11 +92,19 @@ const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Ro
         missing: None,
         paper: [None, None],
         modes: BOTH,
+        retrain: None,
         ours: false,
     }
 }
 
-/// Every row, in the tables' order (Table 1, then the rows only Table 2 has, then ours).
+const LAST_MILE_TRAINING: Option<Retrain> = Some(Retrain {
+    config: "configs/last_mile.toml",
+    weights: LAST_MILE,
+});
+
+/// Every row, in the tables' order (Table 1, then the rows only Table 2 has, then ours). The
+/// learned last mile picks its most probable action (`--last-mile-actions greedy`, chosen on
+/// train episodes: docs/RESULTS.md, Table 2).
 pub const ROWS: &[Row] = &[
     Row {
         eval_args: &["--agent", "fbe"],
@@ -132,8 +151,11 @@ pub const ROWS: &[Row] = &[
             "learned",
             "--last-mile-checkpoint",
             LAST_MILE,
+            "--last-mile-actions",
+            "greedy",
         ],
         needs: &[LAST_MILE],
+        retrain: LAST_MILE_TRAINING,
         paper: [
             paper(69.3, 2.20, 0.0421, "GT"),
             paper(60.2, 4.00, 0.0258, "YW*+S2"),
@@ -159,8 +181,11 @@ pub const ROWS: &[Row] = &[
             "learned",
             "--last-mile-checkpoint",
             LAST_MILE,
+            "--last-mile-actions",
+            "greedy",
         ],
         needs: &[RL_STAR, LAST_MILE],
+        retrain: LAST_MILE_TRAINING,
         paper: [
             paper(56.9, 3.08, 0.0337, "GT"),
             paper(43.6, 4.37, 0.0248, "YW*+S2"),
@@ -201,6 +226,8 @@ pub const ROWS: &[Row] = &[
             "learned",
             "--last-mile-checkpoint",
             LAST_MILE_30,
+            "--last-mile-actions",
+            "greedy",
             "--last-mile-turn-deg",
             "30",
         ],
@@ -257,6 +284,14 @@ mod tests {
             assert_eq!(r.missing.is_none(), !r.eval_args.is_empty(), "{}", r.key);
             for n in r.needs {
                 assert!(r.eval_args.contains(n), "{} needs {n}", r.key);
+            }
+            if let Some(t) = r.retrain {
+                assert!(
+                    r.needs.contains(&t.weights),
+                    "{} retrains {}",
+                    r.key,
+                    t.weights
+                );
             }
             if !r.ours {
                 assert!(r.paper.iter().any(Option::is_some), "{}", r.key);

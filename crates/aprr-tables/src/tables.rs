@@ -4,6 +4,7 @@
 use crate::claims::{CLAIMS, Claim, ClaimMetric, Verdict, verdict};
 use crate::row_metrics::{EpisodeValue, RowMetrics, pic, success};
 use crate::rows::{PaperValue, Row};
+use crate::seed_spread::SeedSpread;
 use aprr_eval::{
     BOOTSTRAP_RESAMPLES, EpisodeResult, McNemar, PairedDifference, match_episodes, mcnemar,
     paired_bootstrap,
@@ -90,6 +91,9 @@ pub struct Tables {
     pub entries: Vec<Entry>,
     /// The paper's claims.
     pub claims: Vec<ClaimCheck>,
+    /// Training-seed variance of the retrained rows (empty without `--train-seeds`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<SeedSpread>,
 }
 
 /// The paired comparison of `a` and `b` (B - A) on their common episodes.
@@ -154,7 +158,14 @@ impl Tables {
             resamples: BOOTSTRAP_RESAMPLES,
             entries,
             claims,
+            seeds: Vec::new(),
         }
+    }
+
+    /// The tables with the seed spreads of retrained rows.
+    pub fn with_seeds(mut self, seeds: Vec<SeedSpread>) -> Self {
+        self.seeds = seeds;
+        self
     }
 }
 

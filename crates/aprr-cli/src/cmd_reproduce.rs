@@ -209,11 +209,12 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 /// Trains `config` with `seed` into `dir` (kept: a finished run is reused, an interrupted one
-/// resumed) and returns its weights and the training's wall time.
+/// resumed) and returns its weights and the training's wall time, gathering of start states
+/// included, of the invocation that finished it (`dir/wall_s.txt`).
 fn train_seed(a: &Args, config: &str, seed: u64, dir: &Path) -> Result<(PathBuf, f64)> {
     let model = dir.join("model.safetensors");
-    let metrics = dir.join("metrics.jsonl");
-    if !model.exists() {
+    let wall_file = dir.join("wall_s.txt");
+    if !model.exists() || !wall_file.exists() {
         let mut args = vec!["train".to_string()];
         if dir.join("checkpoint").exists() {
             args.push("--resume".into());
@@ -234,18 +235,14 @@ fn train_seed(a: &Args, config: &str, seed: u64, dir: &Path) -> Result<(PathBuf,
             args.push(n.to_string());
         }
         println!("training {config} with seed {seed} into {}", dir.display());
+        let t = Instant::now();
         crate::cmd_train::run(crate::cmd_train::Args::try_parse_from(&args)?)?;
+        std::fs::write(&wall_file, format!("{}\n", t.elapsed().as_secs_f64()))
+            .with_context(|| format!("writing {}", wall_file.display()))?;
     }
-    // The training's own clock: the last metrics line's wall time.
-    let text = std::fs::read_to_string(&metrics)
-        .with_context(|| format!("reading {}", metrics.display()))?;
-    let wall = text
-        .lines()
-        .last()
-        .and_then(|l| serde_json::from_str::<serde_json::Value>(l).ok())
-        .and_then(|v| v["wall_s"].as_f64())
-        .unwrap_or(f64::NAN);
-    Ok((model, wall))
+    let text = std::fs::read_to_string(&wall_file)
+        .with_context(|| format!("reading {}", wall_file.display()))?;
+    Ok((model, text.trim().parse().unwrap_or(f64::NAN)))
 }
 
 /// `--train-seeds`: every selected row with a learned part, retrained per seed and evaluated.

@@ -151,11 +151,11 @@ fn claims(s: &mut String, t: &Tables) {
         };
         let (d, p) = match &c.paired {
             Some(p) => {
-                let (d, digits) = match c.claim.metric {
-                    ClaimMetric::Sr => (p.sr, 2),
-                    ClaimMetric::Pic => (p.pic, 4),
-                };
-                (diff(d, digits), pval(p.mcnemar.p_value))
+                // McNemar tests success: it says nothing of a PIC claim.
+                match c.claim.metric {
+                    ClaimMetric::Sr => (diff(p.sr, 2), pval(p.mcnemar.p_value)),
+                    ClaimMetric::Pic => (diff(p.pic, 4), "/".into()),
+                }
             }
             None => ("/".into(), "/".into()),
         };

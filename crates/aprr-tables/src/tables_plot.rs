@@ -49,7 +49,7 @@ fn panel<DB: DrawingBackend>(
         .caption(title, (FONT, 18))
         .margin(8)
         .x_label_area_size(36)
-        .y_label_area_size(230)
+        .y_label_area_size(300)
         // Two empty segments above the rows hold the legend.
         .build_cartesian_2d(0f64..100f64, (0..n + 1).into_segmented())
         .map_err(drawing_error)?;
@@ -115,7 +115,7 @@ fn panel<DB: DrawingBackend>(
 impl Figure for TablesPlot<'_> {
     fn size(&self) -> (u32, u32) {
         let n = self.rows("gt").len().max(self.rows("sim-detector").len()) as u32;
-        (1400, 110 + ROW_PX * (n + 2))
+        (1500, 110 + ROW_PX * (n + 2))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {

@@ -176,13 +176,14 @@ impl PoloRanker {
     /// Keeps in `cells` (frontier cells) only the best cluster's; leaves them unchanged when no
     /// cluster is large enough or before `reset`.
     pub fn keep_best(&mut self, map: &SemanticMap, cells: &mut Vec<usize>) {
-        let Some(goal) = self.goal.clone() else {
+        let Some(goal) = self.goal.take() else {
             return;
         };
         self.cluster(map, cells);
         let best = (0..self.clusters.len())
             .map(|i| (i, self.score(map, &self.clusters[i], &goal).utility))
             .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+        self.goal = Some(goal);
         if let Some((i, _)) = best {
             cells.clear();
             cells.extend_from_slice(&self.clusters[i]);

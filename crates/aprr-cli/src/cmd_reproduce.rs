@@ -40,6 +40,10 @@ pub struct Args {
     /// Budget of each retraining in env steps (default: its training config's).
     #[arg(long)]
     train_env_steps: Option<u64>,
+    /// Start every row over: each run directory's old files move into its `previous-N/` (a
+    /// run whose config or weights changed is otherwise refused, naming what differs).
+    #[arg(long)]
+    force_new: bool,
     /// Also rewrite the generated section of this results page (e.g. docs/RESULTS.md) with
     /// `tables.md`.
     #[arg(long)]
@@ -103,6 +107,9 @@ fn eval_args(
     ] {
         v.push(flag.into());
         v.push(value);
+    }
+    if a.force_new && resolve {
+        v.push("--force-new".into());
     }
     Ok(v)
 }

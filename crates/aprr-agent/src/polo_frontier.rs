@@ -94,7 +94,8 @@ pub struct PoloRanker {
     config: PoloConfig,
     prior: Arc<PoloPrior>,
     goal: Option<GoalPrior>,
-    label: Vec<u32>,
+    /// Per cell: 0 not a frontier cell, 1 not yet clustered, 2 clustered.
+    label: Vec<u8>,
     stack: Vec<usize>,
     clusters: Vec<Vec<usize>>,
 }

@@ -47,6 +47,17 @@ pub trait Agent: Send {
         None
     }
 
+    /// APRR: the episode's mean lambda and the share of its steps whose executed action differs
+    /// from the Rule Model's choice (recorded per episode by the evaluator).
+    fn mixture(&self) -> Option<(f32, f32)> {
+        None
+    }
+
+    /// APRR: lambda at every step of the episode so far (for pictures).
+    fn lambda_trace(&self) -> Option<&[f32]> {
+        None
+    }
+
     /// Why the agent stopped, when it decided to (e.g. `no_frontier`), for the evaluator's log.
     fn stop_reason(&self) -> Option<&'static str> {
         None
@@ -65,6 +76,9 @@ pub enum AgentKind {
     Rule,
     /// RL*, the end-to-end PPO policy (a trained checkpoint, in `aprr-policy`).
     Rl,
+    /// APRR's exploration: a learned policy and Rule* mixed by the Decision Net (a trained
+    /// checkpoint, in `aprr-policy`).
+    Aprr,
 }
 
 impl AgentKind {
@@ -75,6 +89,7 @@ impl AgentKind {
             AgentKind::Polo => "polo",
             AgentKind::Rule => "rule",
             AgentKind::Rl => "rl",
+            AgentKind::Aprr => "aprr",
         }
     }
 }
@@ -87,8 +102,9 @@ impl FromStr for AgentKind {
             "polo" => Ok(AgentKind::Polo),
             "rule" => Ok(AgentKind::Rule),
             "rl" => Ok(AgentKind::Rl),
+            "aprr" => Ok(AgentKind::Aprr),
             _ => Err(format!(
-                "unknown agent `{s}`: expected `fbe`, `polo`, `rule` or `rl`"
+                "unknown agent `{s}`: expected `fbe`, `polo`, `rule`, `rl` or `aprr`"
             )),
         }
     }

@@ -7,9 +7,11 @@
 //! is the FBE baseline.
 //!
 //! As APRR's rule model its decision is a distribution over the four actions
-//! ([`RuleAgent::action_distribution`]): the chosen action 0.7; the planner's runner-up 0.15 (the
+//! ([`RuleAgent::action_distribution`]): the chosen action 0.75; the planner's runner-up 0.15 (the
 //! turn towards the short-term goal when moving forward, moving forward when turning); the other
-//! turn 0.1; STOP 0.05 (when STOP is chosen: 0.85, the rest 0.05 each).
+//! turn 0.1; STOP 0 (when STOP is chosen: 0.85, the moves 0.05 each). STOP gets nothing unless
+//! chosen: a rule model sampled from 800 times an episode would otherwise stop at random within
+//! a few dozen steps.
 
 use crate::agent::{Agent, Percept};
 use crate::goal_cells::{object_on_start_receptacle, start_receptacles_not_close};
@@ -513,7 +515,8 @@ impl RuleAgent {
         if chosen == Action::Stop {
             p[Action::Stop.index()] = 0.85;
         } else {
-            p[chosen.index()] = 0.7;
+            p[Action::Stop.index()] = 0.0;
+            p[chosen.index()] = 0.75;
             let runner_up = match chosen {
                 Action::MoveForward => match heading_error_to(&self.map, &self.cells) {
                     Some(e) if e < 0.0 => Action::TurnRight,

@@ -19,7 +19,9 @@ pub struct Args {
     #[arg(long, value_enum)]
     agent: AgentKind,
     /// The RL agent's checkpoint (safetensors), for `--agent rl` (default: the shipped
-    /// models/rl_star.safetensors, looked up from here, beside the binary and in its repository).
+    /// models/rl_star.safetensors, looked up from here, beside the binary and in its repository);
+    /// for `--agent aprr` a stage-2 checkpoint (default models/aprr_explore.safetensors), or with
+    /// a fixed `--lambda` any policy checkpoint.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
     /// How RL* picks actions: `auto` (`stop-head:0.5` for a network with a STOP head, else
@@ -106,6 +108,11 @@ pub struct Args {
     /// models/polo_prior.json, counted on the train homes by `aprr polo-prior`).
     #[arg(long)]
     polo_prior: Option<PathBuf>,
+    /// APRR's lambda: `learned` (the Decision Net) or `fixed:X` with X in [0, 1] (ablations:
+    /// `fixed:0` is Rule* as the Rule Model, `fixed:1` the learned policy alone). APRR picks the
+    /// argmax of A_final unless `--rl-actions sample`.
+    #[arg(long, default_value = "learned")]
+    lambda: String,
     /// The method's name in summaries and tables (default: from --agent and --last-mile, e.g.
     /// `Rule* + L-M`); e.g. `UniTeam` for `--agent-config configs/uniteam.toml`.
     #[arg(long)]
@@ -221,8 +228,12 @@ pub fn prepare(a: Args) -> Result<Prepared> {
         checkpoint: match (&a.checkpoint, agent) {
             (Some(p), _) => p.clone(),
             (None, AgentKind::Rl) => crate::shipped::shipped_file("models/rl_star.safetensors")?,
+            (None, AgentKind::Aprr) => {
+                crate::shipped::shipped_file("models/aprr_explore.safetensors")?
+            }
             (None, _) => PathBuf::from("models/rl_star.safetensors"),
         },
+        lambda: a.lambda.parse().map_err(anyhow::Error::msg)?,
         rl_actions: a.rl_actions.parse().map_err(anyhow::Error::msg)?,
         perception: PerceptionConfig {
             mode,

@@ -1,9 +1,13 @@
 //! `aprr train`: PPO training of a policy (RL*: `configs/rl_star.toml`; the last mile:
-//! `configs/last_mile.toml`) on the train split, with
+//! `configs/last_mile.toml`; APRR's stages: `configs/aprr_stage1.toml`, the Decision Net of
+//! `configs/aprr_stage2.toml`) on the train split, with
 //! a progress bar, checkpoints, `metrics.jsonl`, a learning curve and `--resume`.
 
 use anyhow::{Context, Result};
-use aprr_train::{LastMileEnvs, ObjectNavEnvs, RunOptions, TaskKind, TrainConfig, run_training};
+use aprr_train::{
+    LastMileEnvs, ObjectNavEnvs, RunOptions, TaskKind, TrainConfig, run_decision_training,
+    run_training,
+};
 use clap::Parser;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -80,6 +84,14 @@ pub fn run(a: Args) -> Result<()> {
         TaskKind::LastMile => {
             let envs = LastMileEnvs::new(&config)?;
             run_training(config, envs, &options)?
+        }
+        TaskKind::AprrStage1 => {
+            let envs = ObjectNavEnvs::new(&config)?;
+            run_training(config, envs, &options)?
+        }
+        TaskKind::AprrStage2 => {
+            let envs = ObjectNavEnvs::new(&config)?;
+            run_decision_training(config, envs, &options)?
         }
     };
     if let Some(m) = history.last() {

@@ -85,7 +85,7 @@ fn eval_rejects_unknown_agents_perceptions_zero_episodes_and_unwritable_outputs(
     let (ok, text) = aprr(&["eval", "--agent", "magic", "--out", o]);
     assert!(
         !ok && text.contains("invalid value 'magic' for '--agent")
-            && text.contains("[possible values: fbe, polo, rule, rl]"),
+            && text.contains("[possible values: fbe, polo, rule, rl, aprr]"),
         "{text}"
     );
     let (ok, text) = aprr(&[

@@ -39,8 +39,20 @@ pub struct EpisodeResult {
     /// a last mile, and when the episode hit the step limit before any STOP).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exploration_stop: Option<ExplorationStop>,
+    /// APRR's mixture over the exploration (absent for the other agents).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mixture: Option<MixtureStats>,
     /// Wall time of the episode (s); the only field that differs between identical runs.
     pub wall_s: f64,
+}
+
+/// APRR's Decision Net over one episode's exploration.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MixtureStats {
+    /// Mean lambda (the weight of the learned policy in A_final, Eq. 5).
+    pub mean_lambda: f32,
+    /// Share of the steps whose executed action differs from the Rule Model's choice.
+    pub overrule_share: f32,
 }
 
 /// The exploration agent's STOP that handed over to the last mile.

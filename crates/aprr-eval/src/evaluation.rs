@@ -21,7 +21,7 @@ use aprr_agent::{
     Agent, AgentKind, GreedyConfig, GreedyLastMile, LastMile, LastMileConfig, LastMileKind,
     RuleAgent, RuleConfig,
 };
-use aprr_policy::{ActionSelection, RlAgent};
+use aprr_policy::{ActionSelection, AprrAgent, LambdaMode, RlAgent};
 use aprr_run_dir::{RunLock, atomic_write, move_aside};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig};
 use aprr_sim_perception::{PerceptionConfig, make_perception};
@@ -87,6 +87,8 @@ pub struct EvalConfig {
     pub last_mile_actions: ActionSelection,
     /// PoLo's object-location prior (`AgentKind::Polo`; default `models/polo_prior.json`).
     pub polo_prior: PathBuf,
+    /// APRR: where lambda comes from (the Decision Net, or fixed for the ablations).
+    pub lambda: LambdaMode,
     /// The method's name in summaries and tables (`None`: from the agent and the last mile,
     /// e.g. `Rule* + L-M`; a Rule* config such as UniTeam's names itself).
     pub name: Option<String>,
@@ -103,6 +105,12 @@ fn agent_name(config: &EvalConfig) -> String {
         AgentKind::Polo => "PoLo",
         AgentKind::Rule => "Rule*",
         AgentKind::Rl => "RL*",
+        AgentKind::Aprr => match config.lambda {
+            LambdaMode::Learned => "APRR",
+            LambdaMode::Fixed(0.0) => "APRR (lambda = 0)",
+            LambdaMode::Fixed(1.0) => "APRR (lambda = 1)",
+            LambdaMode::Fixed(_) => "APRR (fixed lambda)",
+        },
     };
     match config.last_mile {
         LastMileKind::None => agent.to_string(),
@@ -111,11 +119,11 @@ fn agent_name(config: &EvalConfig) -> String {
     }
 }
 
-/// The Rule* / FBE config the agent runs with (`None` for RL*).
+/// The Rule* / FBE config the agent runs with (APRR: its Rule Model's; `None` for RL*).
 fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
     match config.agent {
         AgentKind::Rl => None,
-        AgentKind::Rule => Some(config.rule.clone()),
+        AgentKind::Rule | AgentKind::Aprr => Some(config.rule.clone()),
         AgentKind::Fbe => Some(RuleConfig {
             map: config.rule.map.clone(),
             planner: config.rule.planner.clone(),
@@ -134,6 +142,9 @@ fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
 }
 
 fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
+    if config.agent == AgentKind::Aprr {
+        return make_aprr(config);
+    }
     if let Some(rule) = rule_config(config) {
         if rule.polo.enabled {
             let prior = read_polo_prior(&config.polo_prior)?;
@@ -151,6 +162,31 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     }
     let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
         .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    Ok(Box::new(agent))
+}
+
+/// APRR's exploration agent: the checkpoint's policy (and Decision Net), Rule* as its Rule
+/// Model, the argmax of A_final unless `--rl-actions sample`.
+fn make_aprr(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
+    if !config.checkpoint.exists() {
+        return Err(EvalError::Invalid(format!(
+            "{}: no such APRR checkpoint (stage 2 of `aprr train --config \
+             configs/aprr_stage2.toml` writes one; a fixed lambda also runs on a policy \
+             checkpoint such as models/rl_star.safetensors)",
+            config.checkpoint.display()
+        )));
+    }
+    let selection = match config.rl_actions {
+        ActionSelection::Auto => ActionSelection::Greedy,
+        s => s,
+    };
+    let agent = AprrAgent::from_checkpoint(
+        &config.checkpoint,
+        config.rule.clone(),
+        config.lambda,
+        selection,
+    )
+    .map_err(|e| EvalError::Invalid(e.to_string()))?;
     Ok(Box::new(agent))
 }
 

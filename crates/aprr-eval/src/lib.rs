@@ -13,7 +13,7 @@ mod run_manifest;
 mod viz;
 
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
-pub use episode_result::{EpisodeResult, ExplorationStop};
+pub use episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
 pub use error::{EvalError, EvalResult};
 pub use evaluation::{EvalConfig, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};

@@ -1,6 +1,6 @@
 //! Runs one episode: perception, agent and simulator in a loop, then the metrics.
 
-use crate::episode_result::{EpisodeResult, ExplorationStop};
+use crate::episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
 use crate::error::EvalResult;
 use crate::metrics::EpisodeMetrics;
 use aprr_agent::{Agent, HandOver, LastMile, LastMileConfig, Percept};
@@ -181,6 +181,12 @@ pub fn run_episode_observed(
         first_stoppable_step,
         end_reason,
         exploration_stop: handed_over,
+        mixture: agent
+            .mixture()
+            .map(|(mean_lambda, overrule_share)| MixtureStats {
+                mean_lambda,
+                overrule_share,
+            }),
         wall_s: t0.elapsed().as_secs_f64(),
     };
     Ok((result, trajectory))

@@ -70,6 +70,9 @@ pub struct RunManifest {
     /// PoLo's prior file and its SHA-256 (PoLo only; absent in runs written before it existed).
     #[serde(default)]
     pub polo_prior: Option<(String, String)>,
+    /// APRR's lambda (`learned`, or fixed for an ablation; absent for the other agents).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<String>,
     /// The binary that wrote the run (`aprr 0.1.0, git <commit>`); recorded, not compared.
     pub binary: String,
 }
@@ -100,7 +103,7 @@ impl RunManifest {
         } else {
             Value::Null
         };
-        let rl = config.agent == AgentKind::Rl;
+        let rl = matches!(config.agent, AgentKind::Rl | AgentKind::Aprr);
         let checkpoint = if rl {
             let hash =
                 sha256_file(&config.checkpoint).map_err(|e| EvalError::Invalid(e.to_string()))?;
@@ -165,6 +168,10 @@ impl RunManifest {
                     })
                 }
             },
+            lambda: (config.agent == AgentKind::Aprr).then(|| match config.lambda {
+                aprr_policy::LambdaMode::Learned => "learned".to_string(),
+                aprr_policy::LambdaMode::Fixed(v) => format!("fixed:{v}"),
+            }),
             binary: config.binary.clone(),
         })
     }

@@ -279,6 +279,24 @@ impl SemanticMap {
         Ok(())
     }
 
+    /// Cells set in channel `c` (within the touched box, outside which nothing is set): the
+    /// explored area and the start-receptacle cells seen, for APRR's rewards (Eq. 1, 6).
+    pub fn count_cells(&self, c: Channel) -> usize {
+        let [r0, c0, r1, c1] = self.bbox;
+        if r0 > r1 || c0 > c1 {
+            return 0;
+        }
+        let (layer, cols) = (self.layer(c), self.geometry.cols);
+        (r0..=r1)
+            .map(|r| {
+                layer[r * cols + c0..=r * cols + c1]
+                    .iter()
+                    .filter(|&&v| v > 0)
+                    .count()
+            })
+            .sum()
+    }
+
     /// Cells marked as blocked by collisions, `[rows, cols]` of 0/1 (the planner treats them as
     /// obstacles).
     pub fn collisions(&self) -> &[u8] {
@@ -525,9 +543,15 @@ impl SemanticMap {
         for (r, c) in line_cells(from, (ar, ac)) {
             self.layers[Channel::Visited as usize][g.index(r, c)] = 1;
         }
-        let k = g.index(ar, ac);
-        if self.visits[k] == 0 {
-            // First visit of this cell: it now counts in D of every cell whose window holds it.
+        self.record_visit(g.index(ar, ac));
+    }
+
+    /// Counts one visit of `cell` in F (Eq. 3) and, on its first visit, in D (Eq. 4) of every
+    /// cell whose window holds it. Every map update records the agent's cell.
+    pub fn record_visit(&mut self, cell: usize) {
+        let g = self.geometry;
+        let (ar, ac) = (cell / g.cols, cell % g.cols);
+        if self.visits[cell] == 0 {
             let t = self.config.density_tau as i64;
             for r in (ar as i64 - t).max(0)..=(ar as i64 + t).min(g.rows as i64 - 1) {
                 for c in (ac as i64 - t).max(0)..=(ac as i64 + t).min(g.cols as i64 - 1) {
@@ -536,7 +560,7 @@ impl SemanticMap {
                 }
             }
         }
-        self.visits[k] = self.visits[k].saturating_add(1);
+        self.visits[cell] = self.visits[cell].saturating_add(1);
     }
 
     /// Frontier cells: explored, not obstacle, with an unexplored 4-neighbour; appended to `out`

@@ -79,7 +79,7 @@ pub struct ActorCritic {
 
 /// Serialises initialisations: burn's generator is seeded per device (possibly process wide), so
 /// any draw made while a seeded initialisation runs, in another thread, would change its weights.
-static INIT_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+pub(crate) static INIT_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 impl ActorCritic {
     /// A network initialised from `seed`: the same seed gives the same weights, whatever else

@@ -100,23 +100,43 @@ pub fn read_meta(path: &Path) -> PolicyResult<CheckpointMeta> {
 
 /// The checked metadata of the checkpoint at `path` whose header is `header`.
 fn meta_of(path: &Path, header: &Header) -> PolicyResult<CheckpointMeta> {
+    meta_of_format(path, header, CHECKPOINT_FORMAT, CHECKPOINT_VERSION)
+}
+
+/// The format name of the checkpoint at `path` (`aprr-policy`, `aprr-explore`), read from its
+/// metadata without checking anything else.
+pub fn checkpoint_format(path: &Path) -> PolicyResult<String> {
+    let header = read_header(path)?;
+    let m = header.metadata(path)?;
+    m.get("aprr_format")
+        .cloned()
+        .ok_or_else(|| bad(path, "metadata field `aprr_format` is missing".to_string()))
+}
+
+/// As [`meta_of`], for a file of `format` at `version`.
+pub(crate) fn meta_of_format(
+    path: &Path,
+    header: &Header,
+    want_format: &str,
+    want_version: u32,
+) -> PolicyResult<CheckpointMeta> {
     let m = header.metadata(path)?;
     let get = |k: &str| {
         m.get(k)
             .ok_or_else(|| bad(path, format!("metadata field `{k}` is missing")))
     };
     let format = get("aprr_format")?;
-    if format != CHECKPOINT_FORMAT {
+    if format != want_format {
         return Err(bad(
             path,
-            format!("aprr_format is `{format}`, expected `{CHECKPOINT_FORMAT}`"),
+            format!("aprr_format is `{format}`, expected `{want_format}`"),
         ));
     }
     let version = get("aprr_format_version")?;
-    if version.parse::<u32>().ok() != Some(CHECKPOINT_VERSION) {
+    if version.parse::<u32>().ok() != Some(want_version) {
         return Err(bad(
             path,
-            format!("aprr_format_version is `{version}`, expected `{CHECKPOINT_VERSION}`"),
+            format!("aprr_format_version is `{version}`, expected `{want_version}`"),
         ));
     }
     let net: NetConfig =
@@ -137,14 +157,14 @@ fn meta_of(path: &Path, header: &Header) -> PolicyResult<CheckpointMeta> {
 
 /// A safetensors file read whole: an 8-byte little-endian header length, a JSON header (tensor
 /// name -> dtype, shape, data offsets; `__metadata__`), then the data.
-struct Header {
+pub(crate) struct Header {
     bytes: Vec<u8>,
     json: serde_json::Map<String, serde_json::Value>,
     /// Where the data section starts in `bytes`.
     data_start: usize,
 }
 
-fn read_header(path: &Path) -> PolicyResult<Header> {
+pub(crate) fn read_header(path: &Path) -> PolicyResult<Header> {
     let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -169,7 +189,7 @@ fn read_header(path: &Path) -> PolicyResult<Header> {
 
 impl Header {
     /// The string entries of `__metadata__`.
-    fn metadata(&self, path: &Path) -> PolicyResult<BTreeMap<String, String>> {
+    pub(crate) fn metadata(&self, path: &Path) -> PolicyResult<BTreeMap<String, String>> {
         let meta = self
             .json
             .get("__metadata__")
@@ -184,7 +204,7 @@ impl Header {
 
 /// Fails naming the first F32 tensor that holds a NaN or an infinity (a diverged training run),
 /// so such weights never reach an evaluation.
-fn check_finite_weights(path: &Path, header: &Header) -> PolicyResult<()> {
+pub(crate) fn check_finite_weights(path: &Path, header: &Header) -> PolicyResult<()> {
     let not_safetensors = || bad(path, "not a safetensors file (bad header)".to_string());
     let tensors = header.json.iter().filter(|(k, _)| *k != "__metadata__");
     for (name, t) in tensors {
@@ -215,7 +235,7 @@ fn check_finite_weights(path: &Path, header: &Header) -> PolicyResult<()> {
     Ok(())
 }
 
-fn bad(path: &Path, message: String) -> PolicyError {
+pub(crate) fn bad(path: &Path, message: String) -> PolicyError {
     PolicyError::Checkpoint {
         path: path.display().to_string(),
         message,

@@ -95,6 +95,8 @@ pub struct RlAgent {
     selection: ActionSelection,
     rng: ChaCha8Rng,
     distribution: [f32; 4],
+    /// The STOP head's success probability at the last step (a network with a head).
+    stop_prob: Option<f32>,
     steps: u32,
 }
 
@@ -139,8 +141,21 @@ impl RlAgent {
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
             distribution: [0.25; 4],
+            stop_prob: None,
             steps: 0,
         })
+    }
+}
+
+impl RlAgent {
+    /// The STOP head's success probability at the last step (`None` without a head).
+    pub fn stop_head_probability(&self) -> Option<f32> {
+        self.stop_prob
+    }
+
+    /// The LSTM's hidden state after the last step `[hidden]` (APRR's Decision Net reads it).
+    pub fn hidden(&self) -> Vec<f32> {
+        self.state.to_vecs().0
     }
 }
 
@@ -187,6 +202,7 @@ impl Agent for RlAgent {
                 let mut p = [0.0f32; ACTIONS];
                 p.copy_from_slice(&step.probs[..ACTIONS]);
                 self.distribution = p;
+                self.stop_prob = step.stop.first().copied();
                 if let (ActionSelection::StopHead(_), Some(&q)) =
                     (self.selection, step.stop.first())
                 {
@@ -200,6 +216,12 @@ impl Agent for RlAgent {
         self.history = StepHistory::after(action, percept.observation);
         self.steps += 1;
         action
+    }
+
+    fn executed(&mut self, action: Action) {
+        // The next step's previous-action input and map update follow what was really done
+        // (APRR: the mixture, not this policy, chose it); the pose it was taken from stays.
+        self.history.prev_action = Some(action);
     }
 
     fn action_distribution(&self) -> Option<[f32; 4]> {

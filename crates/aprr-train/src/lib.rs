@@ -4,8 +4,12 @@
 //! checkpoints, `metrics.jsonl` and learning curves.
 
 mod corridor;
+mod decision_checkpoint;
+mod decision_run;
+mod decision_trainer;
 mod env_snapshot;
 mod error;
+mod explore_reward;
 mod gae;
 mod grad_clip;
 mod imitation;
@@ -30,7 +34,13 @@ mod vec_env;
 mod viewpoint_expert;
 
 pub use corridor::CorridorEnvs;
+pub use decision_checkpoint::{
+    DECISION_CHECKPOINT_VERSION, load_decision_checkpoint, save_decision_checkpoint,
+};
+pub use decision_run::run_decision_training;
+pub use decision_trainer::DecisionTrainer;
 pub use error::{TrainError, TrainResult};
+pub use explore_reward::{ExploreRewardConfig, ExploreStep, explore_reward};
 pub use gae::compute_gae;
 pub use grad_clip::{clip_global_norm, global_norm};
 pub use imitation::ImitationStats;
@@ -44,15 +54,17 @@ pub use learning_curve::{write_learning_curve, write_learning_curves};
 pub use objectnav_envs::ObjectNavEnvs;
 pub use polo_prior_counts::count_polo_prior;
 pub use ppo::PpoStats;
-pub use ppo_loss::{LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss};
+pub use ppo_loss::{
+    LossCoefficients, LossTargets, PpoLoss, normalize_advantages, ppo_loss, ppo_loss_of_log_probs,
+};
 pub use rollout::{Rollout, explained_variance};
 pub use stop_head_training::StopHeadStats;
 pub use train_checkpoint::{
     TRAIN_CHECKPOINT_VERSION, load_train_checkpoint, save_train_checkpoint,
 };
 pub use train_config::{
-    ImitationConfig, OptimizerConfig, PpoConfig, StopHeadTrainingConfig, TaskConfig, TaskKind,
-    TrainConfig,
+    AprrStageConfig, ImitationConfig, OptimizerConfig, PpoConfig, StopHeadTrainingConfig,
+    TaskConfig, TaskKind, TrainConfig,
 };
 pub use train_run::{RunOptions, read_metrics, run_training};
 pub use trainer::{STATS_WINDOW, Trainer, TrainerState};

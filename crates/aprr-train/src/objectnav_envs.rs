@@ -6,12 +6,13 @@
 
 use crate::env_snapshot::{read_snapshot, write_snapshot};
 use crate::error::{TrainError, TrainResult};
+use crate::explore_reward::{ExploreRewardConfig, ExploreStep, explore_reward};
 use crate::label_source::LabelSource;
-use crate::train_config::{TaskConfig, TrainConfig};
+use crate::train_config::{TaskConfig, TaskKind, TrainConfig};
 use crate::vec_env::{EnvTimings, EpisodeStats, StepInfo, VecEnv};
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::MapFile;
-use aprr_map::{MapConfig, SemanticMap};
+use aprr_map::{Channel, MapConfig, SemanticMap};
 use aprr_perception::{Detections, Vocabulary};
 use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
 use aprr_sim::{
@@ -49,6 +50,8 @@ struct Slot {
     expert_action: Action,
     /// The expert's label is STOP wherever stopping would succeed (`imitation.stop_on_success`).
     stop_on_success: bool,
+    /// APRR's tasks: the map's start-receptacle cells and explored area (m^2) before the step.
+    map_counts: (usize, f32),
 }
 
 /// The components' configs a task names (`task.sim_config`, ...; the defaults where `""`).
@@ -96,6 +99,7 @@ impl Components {
 pub struct ObjectNavEnvs {
     library: Arc<HomeLibrary>,
     task: TaskConfig,
+    explore: ExploreRewardConfig,
     seed: u64,
     next_episode: u64,
     slots: Vec<Slot>,
@@ -112,7 +116,11 @@ impl ObjectNavEnvs {
             &config.net,
             config.seed,
         );
-        let with_expert = config.imitation.env_steps > 0;
+        // APRR's stage 2 runs Rule* as its Rule Model throughout.
+        let with_expert =
+            config.imitation.env_steps > 0 || config.task.kind == TaskKind::AprrStage2;
+        // APRR's rewards read the agent's own map.
+        let with_map = net.map_size > 0 || task.kind.is_aprr();
         let c = Components::read(&task)?;
         let library = Arc::new(HomeLibrary::new(c.sim.clone()));
         let episodes: Vec<Episode> = (0..n as u64)
@@ -121,7 +129,7 @@ impl ObjectNavEnvs {
         let mut slots = Vec::with_capacity(n);
         for episode in &episodes {
             let detector = make_perception(&c.perception)?;
-            let map = if net.map_size > 0 {
+            let map = if with_map {
                 Some(SemanticMap::new(c.map.clone())?)
             } else {
                 None
@@ -146,6 +154,7 @@ impl ObjectNavEnvs {
                 },
                 expert_action: Action::Stop,
                 stop_on_success: config.imitation.stop_on_success,
+                map_counts: (0, 0.0),
             });
         }
         slots
@@ -154,10 +163,24 @@ impl ObjectNavEnvs {
         Ok(Self {
             library,
             task,
+            explore: config.explore_reward.clone(),
             seed,
             next_episode: n as u64,
             slots,
         })
+    }
+
+    /// Environment `i`'s Rule Model (APRR stage 2; `None` without an expert): its choice for
+    /// the current observation, that choice as a distribution (A_rule) and its own map.
+    pub fn rule_model(&self, i: usize) -> Option<(Action, [f32; 4], &SemanticMap)> {
+        let s = &self.slots[i];
+        let e = s.expert.as_ref()?;
+        Some((s.expert_action, e.action_distribution()?, e.map()))
+    }
+
+    /// Steps taken so far in environment `i`'s episode.
+    pub fn episode_steps(&self, i: usize) -> usize {
+        self.slots[i].actions.len()
     }
 
     fn take_episode(&mut self) -> u64 {
@@ -191,7 +214,9 @@ impl Slot {
             .env
             .privileged()
             .map_or(0.0, |p| p.geodesic_to_viewpoint);
-        self.perceive()
+        self.perceive()?;
+        self.map_counts = self.count_map();
+        Ok(())
     }
 
     /// Runs the detector (and the map) on the current observation.
@@ -225,7 +250,12 @@ impl Slot {
     }
 
     /// One action: the reward, and whether the episode ended (then with its statistics).
-    fn act(&mut self, action: Action, task: &TaskConfig) -> TrainResult<StepInfo> {
+    fn act(
+        &mut self,
+        action: Action,
+        task: &TaskConfig,
+        explore: &ExploreRewardConfig,
+    ) -> TrainResult<StepInfo> {
         let t = Instant::now();
         let from = self.env.observation().expect("a running episode");
         self.history = StepHistory::after(action, from);
@@ -238,16 +268,41 @@ impl Slot {
             e.executed(action);
         }
         let success = p.end == Some(EndReason::Stop) && p.success_if_stopped;
-        let mut reward =
-            task.slack_reward + task.distance_weight * (self.distance - p.geodesic_to_viewpoint);
-        if success {
-            reward += task.success_reward;
-        }
+        let before = self.distance;
         self.distance = p.geodesic_to_viewpoint;
-        self.episode_return += reward;
         if !done {
             self.perceive()?;
         }
+        let reward = if task.kind.is_aprr() {
+            let (receptacle_cells_before, explored_before_m2) = self.map_counts;
+            self.map_counts = self.count_map();
+            let step = ExploreStep {
+                geodesic_before: before,
+                geodesic_after: p.geodesic_to_viewpoint,
+                receptacle_cells_before,
+                receptacle_cells_after: self.map_counts.0,
+                explored_before_m2,
+                explored_after_m2: self.map_counts.1,
+                stopped: p.end == Some(EndReason::Stop),
+                distance_to_target: p.distance_to_candidate,
+            };
+            let stage2 = task.kind == TaskKind::AprrStage2;
+            explore_reward(
+                explore,
+                task.slack_reward,
+                task.distance_weight,
+                stage2,
+                &step,
+            )
+        } else {
+            let mut r =
+                task.slack_reward + task.distance_weight * (before - p.geodesic_to_viewpoint);
+            if success {
+                r += task.success_reward;
+            }
+            r
+        };
+        self.episode_return += reward;
         Ok(StepInfo {
             reward,
             done,
@@ -259,6 +314,15 @@ impl Slot {
         })
     }
 
+    /// The map's start-receptacle cells and explored area (m^2); zeros without a map.
+    fn count_map(&self) -> (usize, f32) {
+        self.map.as_ref().map_or((0, 0.0), |m| {
+            let cell = m.config().cell_m;
+            let explored = m.count_cells(Channel::Explored) as f32 * cell * cell;
+            (m.count_cells(Channel::StartReceptacle), explored)
+        })
+    }
+
     /// Replays `actions` from the start of episode `k` (resuming a run).
     fn replay(
         &mut self,
@@ -267,10 +331,11 @@ impl Slot {
         k: u64,
         actions: &[Action],
         task: &TaskConfig,
+        explore: &ExploreRewardConfig,
     ) -> TrainResult<()> {
         self.start(library, seed, k)?;
         for &a in actions {
-            if self.act(a, task)?.done {
+            if self.act(a, task, explore)?.done {
                 return Err(TrainError::Config {
                     field: "objectnav snapshot".into(),
                     message: format!(
@@ -312,12 +377,12 @@ impl VecEnv for ObjectNavEnvs {
     }
 
     fn step(&mut self, actions: &[Action], out: &mut [StepInfo]) -> TrainResult<()> {
-        let task = self.task.clone();
+        let (task, explore) = (self.task.clone(), self.explore.clone());
         let infos: Vec<TrainResult<StepInfo>> = self
             .slots
             .par_iter_mut()
             .zip(actions)
-            .map(|(s, &a)| s.act(a, &task))
+            .map(|(s, &a)| s.act(a, &task, &explore))
             .collect();
         let mut restarts = Vec::new();
         for (i, (info, o)) in infos.into_iter().zip(out.iter_mut()).enumerate() {
@@ -354,11 +419,12 @@ impl VecEnv for ObjectNavEnvs {
         let keys = ("next_episode", "episode");
         let (next, plans) = read_snapshot(snapshot, "objectnav", keys, self.slots.len())?;
         let (library, seed, task) = (self.library.clone(), self.seed, self.task.clone());
+        let explore = self.explore.clone();
         self.slots
             .par_iter_mut()
             .zip(plans)
             .try_for_each(|(s, plan)| {
-                s.replay(&library, seed, plan.number, &plan.actions, &task)?;
+                s.replay(&library, seed, plan.number, &plan.actions, &task, &explore)?;
                 s.episode_return = plan.episode_return;
                 Ok::<(), TrainError>(())
             })?;

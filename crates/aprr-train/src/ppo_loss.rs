@@ -58,9 +58,19 @@ pub fn ppo_loss(
     targets: &LossTargets<'_>,
     c: &LossCoefficients,
 ) -> PpoLoss {
-    let device = logits.device();
+    ppo_loss_of_log_probs(log_softmax(logits, 1), values, targets, c)
+}
+
+/// The PPO loss of a policy given by its log-probabilities `logp_all [b, 4]` (APRR: the
+/// mixture's, Eq. 5) and `values [b]` against `targets`.
+pub fn ppo_loss_of_log_probs(
+    logp_all: Tensor<2>,
+    values: Tensor<1>,
+    targets: &LossTargets<'_>,
+    c: &LossCoefficients,
+) -> PpoLoss {
+    let device = logp_all.device();
     let b = targets.actions.len();
-    let logp_all = log_softmax(logits, 1);
     let actions = int_tensor(targets.actions, [b, 1], &device);
     let logp = logp_all.clone().gather(1, actions).flatten::<1>(0, 1);
     let entropy = (logp_all.clone().exp() * logp_all).sum_dim(1).neg().mean();

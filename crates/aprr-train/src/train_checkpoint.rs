@@ -26,11 +26,7 @@ struct TrainerFile {
 
 /// Writes `trainer`'s checkpoint to `dir` (replacing the one there).
 pub fn save_train_checkpoint<E: VecEnv>(trainer: &Trainer<E>, dir: &Path) -> TrainResult<()> {
-    let tmp = dir.with_extension("tmp");
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(io_error(&tmp))?;
-    }
-    std::fs::create_dir_all(&tmp).map_err(io_error(&tmp))?;
+    let tmp = scratch_dir(dir)?;
     let (model, optimizer, state, envs) = trainer.parts();
     let mut store = BurnpackStore::from_file(tmp.join("model.bpk")).overwrite(true);
     model
@@ -56,8 +52,23 @@ pub fn save_train_checkpoint<E: VecEnv>(trainer: &Trainer<E>, dir: &Path) -> Tra
     let path = tmp.join("trainer.json");
     std::fs::write(&path, serde_json::to_vec(&file).expect("serialisable"))
         .map_err(io_error(&path))?;
-    // Swap: the old checkpoint moves aside, the new one in, then the old one goes. A crash at any
-    // point leaves a whole checkpoint under `dir` or `dir.old` (which loading falls back to).
+    swap_into_place(&tmp, dir)
+}
+
+/// A fresh scratch directory beside `dir` (`dir.tmp`, emptied) for the next checkpoint.
+pub(crate) fn scratch_dir(dir: &Path) -> TrainResult<std::path::PathBuf> {
+    let tmp = dir.with_extension("tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).map_err(io_error(&tmp))?;
+    }
+    std::fs::create_dir_all(&tmp).map_err(io_error(&tmp))?;
+    Ok(tmp)
+}
+
+/// Moves the finished checkpoint `tmp` to `dir`: the old checkpoint moves aside, the new one
+/// in, then the old one goes. A crash at any point leaves a whole checkpoint under `dir` or
+/// `dir.old` (which loading falls back to).
+pub(crate) fn swap_into_place(tmp: &Path, dir: &Path) -> TrainResult<()> {
     let old = dir.with_extension("old");
     if dir.exists() {
         if old.exists() {
@@ -65,7 +76,7 @@ pub fn save_train_checkpoint<E: VecEnv>(trainer: &Trainer<E>, dir: &Path) -> Tra
         }
         std::fs::rename(dir, &old).map_err(io_error(&old))?;
     }
-    std::fs::rename(&tmp, dir).map_err(io_error(dir))?;
+    std::fs::rename(tmp, dir).map_err(io_error(dir))?;
     if old.exists() {
         std::fs::remove_dir_all(&old).map_err(io_error(&old))?;
     }

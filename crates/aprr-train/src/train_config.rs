@@ -4,9 +4,10 @@
 //! A file may name a `base` config and hold only what it changes (`aprr-config`).
 
 use crate::error::{TrainError, TrainResult};
+use crate::explore_reward::ExploreRewardConfig;
 use crate::last_mile_task::LastMileTaskConfig;
 use aprr_perception::PerceptionMode;
-use aprr_policy::NetConfig;
+use aprr_policy::{DecisionConfig, NetConfig};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -43,6 +44,21 @@ pub struct TrainConfig {
     pub task: TaskConfig,
     /// The last-mile task (with `task.kind = "last-mile"`).
     pub last_mile: LastMileTaskConfig,
+    /// APRR's exploration rewards (with `task.kind = "aprr-stage1"` or `"aprr-stage2"`).
+    pub explore_reward: ExploreRewardConfig,
+    /// APRR's Decision Net (stage 2).
+    pub decision: DecisionConfig,
+    /// APRR's stage 2 beyond the Decision Net's sizes.
+    pub aprr: AprrStageConfig,
+}
+
+/// APRR's stage 2 (paper Eq. 6): the Decision Net trained by PPO on top of the stage-1 policy
+/// named by `init_weights`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AprrStageConfig {
+    /// Fine-tune the stage-1 policy with the Decision Net (false: frozen, the default).
+    pub finetune_explorer: bool,
 }
 
 /// Adam and the passes over each rollout, for every phase.
@@ -165,6 +181,18 @@ pub enum TaskKind {
     Objectnav,
     /// Last-mile episodes with the reward of paper Eq. 7-9.
     LastMile,
+    /// APRR's exploration stage 1: whole episodes, PPO on the policy, reward Eq. 1-2.
+    AprrStage1,
+    /// APRR's stage 2: the Decision Net by PPO on the frozen stage-1 policy and Rule*,
+    /// reward Eq. 6.
+    AprrStage2,
+}
+
+impl TaskKind {
+    /// APRR's stages (rewards Eq. 1-2 and 6 on the agent's own map).
+    pub fn is_aprr(self) -> bool {
+        matches!(self, TaskKind::AprrStage1 | TaskKind::AprrStage2)
+    }
 }
 
 impl Default for OptimizerConfig {
@@ -249,6 +277,9 @@ impl Default for TrainConfig {
             net: NetConfig::default(),
             task: TaskConfig::default(),
             last_mile: LastMileTaskConfig::default(),
+            explore_reward: ExploreRewardConfig::default(),
+            decision: DecisionConfig::default(),
+            aprr: AprrStageConfig::default(),
         }
     }
 }
@@ -335,10 +366,43 @@ impl TrainConfig {
         check_f32("task.success_reward", t.success_reward, -1000.0, 1000.0).map_err(range)?;
         check_f32("task.distance_weight", t.distance_weight, -100.0, 100.0).map_err(range)?;
         self.last_mile.validate().map_err(range)?;
+        self.validate_aprr()?;
         self.net.validate().map_err(|m| TrainError::Config {
             field: "net".into(),
             message: m,
         })
+    }
+
+    /// Checks `[explore_reward]`, `[decision]` and `[aprr]` against the task.
+    fn validate_aprr(&self) -> TrainResult<()> {
+        let field = |m: String| {
+            let (f, rest) = m.split_once(" = ").unwrap_or(("config", &m));
+            TrainError::Config {
+                field: f.to_string(),
+                message: format!("= {rest}"),
+            }
+        };
+        self.explore_reward.validate().map_err(field)?;
+        self.decision.validate().map_err(field)?;
+        if self.task.kind == TaskKind::AprrStage2 {
+            if self.init_weights.is_empty() {
+                return Err(TrainError::Config {
+                    field: "init_weights".into(),
+                    message: "is empty: stage 2 trains the Decision Net on a stage-1 policy, \
+                              name its checkpoint (e.g. models/rl_star.safetensors)"
+                        .into(),
+                });
+            }
+            if self.aprr.finetune_explorer {
+                return Err(TrainError::Config {
+                    field: "aprr.finetune_explorer".into(),
+                    message: "= true is not implemented yet: stage 2 trains the Decision Net on \
+                              the frozen stage-1 policy (false)"
+                        .into(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Checks the `[imitation]` fields.

@@ -113,7 +113,7 @@ fn checkpoint<E: VecEnv>(
     write_learning_curves(out, name, history)
 }
 
-fn progress_bar(options: &RunOptions, config: &TrainConfig, done: u64) -> ProgressBar {
+pub(crate) fn progress_bar(options: &RunOptions, config: &TrainConfig, done: u64) -> ProgressBar {
     let bar = if options.progress {
         ProgressBar::new(config.total_env_steps)
     } else {
@@ -157,7 +157,7 @@ pub fn read_metrics(path: &Path, updates: u64) -> TrainResult<Vec<UpdateMetrics>
 }
 
 /// Rewrites `metrics.jsonl` with exactly `metrics`, atomically.
-fn write_metrics(path: &Path, metrics: &[UpdateMetrics]) -> TrainResult<()> {
+pub(crate) fn write_metrics(path: &Path, metrics: &[UpdateMetrics]) -> TrainResult<()> {
     let mut text = String::new();
     for m in metrics {
         text.push_str(&serde_json::to_string(m).expect("serialisable"));
@@ -166,7 +166,7 @@ fn write_metrics(path: &Path, metrics: &[UpdateMetrics]) -> TrainResult<()> {
     Ok(aprr_run_dir::atomic_write(path, text.as_bytes())?)
 }
 
-fn append_metric(path: &Path, m: &UpdateMetrics) -> TrainResult<()> {
+pub(crate) fn append_metric(path: &Path, m: &UpdateMetrics) -> TrainResult<()> {
     let mut f = std::fs::OpenOptions::new()
         .append(true)
         .create(true)

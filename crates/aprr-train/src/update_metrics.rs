@@ -71,6 +71,15 @@ pub struct UpdateMetrics {
     /// gave >= 0.5 (NaN, written `null`, when none).
     #[serde(default, deserialize_with = "f32_or_nan")]
     pub stop_recall: f32,
+    /// APRR stage 2: mean lambda over the rollout's steps (a collapse to 0 or 1 shows here).
+    #[serde(default)]
+    pub lambda_mean: f32,
+    /// APRR stage 2: lambda's standard deviation over the rollout's steps.
+    #[serde(default)]
+    pub lambda_std: f32,
+    /// APRR stage 2: share of the rollout's steps whose action differs from Rule*'s choice.
+    #[serde(default)]
+    pub overrule_share: f32,
 }
 
 /// A float of `metrics.jsonl`, where serde_json writes NaN as `null`.

@@ -64,6 +64,7 @@ pub fn eval_config(
         last_mile_checkpoint: PathBuf::from("models/last_mile.safetensors"),
         last_mile_actions: aprr_policy::ActionSelection::Auto,
         polo_prior: PathBuf::from("models/polo_prior.json"),
+        lambda: aprr_policy::LambdaMode::Learned,
         name: None,
     }
 }

@@ -1,0 +1,239 @@
+//! APRR's exploration agent (paper Sec. 3.4, Fig. 3): the stage-1 policy gives A_rl and its
+//! LSTM state h, the Rule Model (Rule*, run beside it on the same percepts and told what was
+//! executed) gives A_rule, the Decision Net gives lambda from [h, A_rl, A_rule, F and D, the
+//! progress], and the action comes from A_final = lambda A_rl + (1 - lambda) A_rule (Eq. 5).
+//! Its STOP ends the exploration (the evaluator then hands over to a last mile, if any). A policy
+//! with a STOP head offers STOP only where its head says a STOP succeeds (`gated_distribution`).
+
+use crate::aprr_checkpoint::{APRR_FORMAT, AprrNet, load_aprr_checkpoint};
+use crate::checkpoint::checkpoint_format;
+use crate::decision_net::{DecisionConfig, DecisionNet, decision_input};
+use crate::error::{PolicyError, PolicyResult};
+use crate::mixture::{gated_distribution, mix, rule_distribution};
+use crate::net_config::ACTIONS;
+use crate::policy::Policy;
+use crate::rl_agent::{ActionSelection, RlAgent, choose};
+use crate::visit_stats::visit_stats_into;
+use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
+use aprr_map::SemanticMap;
+use aprr_types::{Action, Goal};
+use burn::prelude::*;
+use burn::tensor::activation::sigmoid;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::hash::{DefaultHasher, Hash, Hasher};
+use std::path::Path;
+
+/// Where lambda comes from.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LambdaMode {
+    /// The Decision Net's output.
+    Learned,
+    /// A constant (the ablations: 0 = the Rule Model alone, 1 = the Category Net alone).
+    Fixed(f32),
+}
+
+impl std::str::FromStr for LambdaMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "learned" {
+            return Ok(Self::Learned);
+        }
+        match s.strip_prefix("fixed:").and_then(|v| v.parse::<f32>().ok()) {
+            Some(v) if (0.0..=1.0).contains(&v) => Ok(Self::Fixed(v)),
+            _ => Err(format!(
+                "unknown lambda `{s}`, expected `learned` or `fixed:X` with X in [0, 1]"
+            )),
+        }
+    }
+}
+
+/// One episode's record of the mixture.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MixtureTrace {
+    /// lambda at every step.
+    pub lambdas: Vec<f32>,
+    /// Per step, whether the executed action differs from the Rule Model's choice.
+    pub overruled: Vec<bool>,
+}
+
+impl MixtureTrace {
+    /// Mean lambda over the episode (0 before any step).
+    pub fn mean_lambda(&self) -> f32 {
+        self.lambdas.iter().sum::<f32>() / self.lambdas.len().max(1) as f32
+    }
+
+    /// Share of steps whose executed action differs from Rule*'s.
+    pub fn overrule_share(&self) -> f32 {
+        self.overruled.iter().filter(|&&o| o).count() as f32 / self.overruled.len().max(1) as f32
+    }
+}
+
+/// The Decision Net ready for inference.
+struct Decision {
+    net: DecisionNet,
+    config: DecisionConfig,
+    device: Device,
+}
+
+/// The APRR exploration agent.
+pub struct AprrAgent {
+    explorer: RlAgent,
+    rule: RuleAgent,
+    decision: Option<Decision>,
+    lambda: LambdaMode,
+    selection: ActionSelection,
+    rng: ChaCha8Rng,
+    steps: u32,
+    stats: Vec<f32>,
+    inputs: Vec<f32>,
+    trace: MixtureTrace,
+}
+
+impl AprrAgent {
+    /// From a checkpoint: an `aprr-explore` file (policy + Decision Net) or, with a fixed
+    /// lambda only, a plain policy (`aprr-policy`, e.g. stage 1 or RL*). `rule` configures the
+    /// Rule Model; `selection` is `greedy` (the argmax of A_final) or `sample`.
+    pub fn from_checkpoint(
+        path: &Path,
+        rule: RuleConfig,
+        lambda: LambdaMode,
+        selection: ActionSelection,
+    ) -> PolicyResult<Self> {
+        let device = Device::flex();
+        let (policy, decision) = if checkpoint_format(path)? == APRR_FORMAT {
+            let (AprrNet { explorer, decision }, meta) = load_aprr_checkpoint(path, &device)?;
+            let d = Decision {
+                net: decision,
+                config: meta.decision,
+                device: device.clone(),
+            };
+            (Policy::new(&explorer, meta.policy.net), Some(d))
+        } else if matches!(lambda, LambdaMode::Fixed(_)) {
+            (Policy::from_checkpoint(path)?.0, None)
+        } else {
+            return Err(PolicyError::Config(format!(
+                "{}: a policy checkpoint without a Decision Net; a learned lambda needs an \
+                 `{APRR_FORMAT}` checkpoint of APRR's stage 2 (or pass a fixed lambda)",
+                path.display()
+            )));
+        };
+        Self::new(policy, decision, rule, lambda, selection)
+    }
+
+    fn new(
+        policy: Policy,
+        decision: Option<Decision>,
+        rule: RuleConfig,
+        lambda: LambdaMode,
+        selection: ActionSelection,
+    ) -> PolicyResult<Self> {
+        if !matches!(selection, ActionSelection::Greedy | ActionSelection::Sample) {
+            return Err(PolicyError::Config(format!(
+                "APRR chooses from A_final by `greedy` or `sample`, not {selection:?}"
+            )));
+        }
+        let rule = RuleAgent::new(rule).map_err(|e| PolicyError::Config(e.to_string()))?;
+        Ok(Self {
+            explorer: RlAgent::new(policy, ActionSelection::Greedy)?,
+            rule,
+            decision,
+            lambda,
+            selection,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            steps: 0,
+            stats: Vec::new(),
+            inputs: Vec::new(),
+            trace: MixtureTrace::default(),
+        })
+    }
+
+    /// The mixture's record of the current episode.
+    pub fn trace(&self) -> &MixtureTrace {
+        &self.trace
+    }
+
+    /// lambda for this step from the Decision Net (or the fixed value).
+    fn lambda(&mut self, a_rl: &[f32; ACTIONS], a_rule: &[f32; ACTIONS]) -> f32 {
+        let d = match (self.lambda, &self.decision) {
+            (LambdaMode::Fixed(v), _) => return v,
+            (LambdaMode::Learned, Some(d)) => d,
+            (LambdaMode::Learned, None) => return 0.0, // refused at construction
+        };
+        self.stats.clear();
+        if d.config.map_stats {
+            visit_stats_into(self.rule.map(), &d.config.windows, &mut self.stats);
+        }
+        let progress = self.steps as f32 / d.config.progress_steps as f32;
+        self.inputs.clear();
+        let h = self.explorer.hidden();
+        decision_input(&h, a_rl, a_rule, &self.stats, progress, &mut self.inputs);
+        let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
+        crate::to_vec(sigmoid(out.lambda_logits))[0]
+    }
+}
+
+impl Agent for AprrAgent {
+    fn reset(&mut self, goal: Goal) {
+        self.explorer.reset(goal);
+        self.rule.reset(goal);
+        let mut h = DefaultHasher::new();
+        goal.hash(&mut h);
+        self.rng = ChaCha8Rng::seed_from_u64(h.finish() ^ 0xa9a9);
+        self.steps = 0;
+        self.trace = MixtureTrace::default();
+    }
+
+    fn act(&mut self, percept: &Percept<'_>) -> Action {
+        let ruled = self.rule.act(percept);
+        let own = self.rule.action_distribution().unwrap_or([0.25; ACTIONS]);
+        let w = self
+            .decision
+            .as_ref()
+            .map_or(0.8, |d| d.config.rule_one_hot);
+        let a_rule = rule_distribution(ruled, &own, w);
+        self.explorer.act(percept);
+        let actor = self
+            .explorer
+            .action_distribution()
+            .unwrap_or([0.25; ACTIONS]);
+        let a_rl = gated_distribution(&actor, self.explorer.stop_head_probability());
+        let lambda = self.lambda(&a_rl, &a_rule);
+        let action = choose(&mix(lambda, &a_rl, &a_rule), self.selection, &mut self.rng);
+        self.rule.executed(action);
+        self.explorer.executed(action);
+        self.trace.lambdas.push(lambda);
+        self.trace.overruled.push(action != ruled);
+        self.steps += 1;
+        action
+    }
+
+    fn executed(&mut self, action: Action) {
+        self.rule.executed(action);
+        self.explorer.executed(action);
+    }
+
+    fn semantic_map(&self) -> Option<&SemanticMap> {
+        Some(self.rule.map())
+    }
+
+    fn confirmed_target_distance(&self) -> Option<f32> {
+        self.rule.confirmed_target_distance()
+    }
+
+    fn stop_reason(&self) -> Option<&'static str> {
+        match self.trace.overruled.last() {
+            Some(false) => self.rule.stop_reason(),
+            _ => Some("policy"),
+        }
+    }
+
+    fn mixture(&self) -> Option<(f32, f32)> {
+        Some((self.trace.mean_lambda(), self.trace.overrule_share()))
+    }
+
+    fn lambda_trace(&self) -> Option<&[f32]> {
+        Some(&self.trace.lambdas)
+    }
+}

@@ -1,0 +1,77 @@
+//! A stage-2 run in a directory, laid out like every training run (`config.toml`,
+//! `metrics.jsonl` with lambda's mean and spread per update, learning curves, `checkpoint/`,
+//! `model.safetensors`, here an `aprr-explore` file for `aprr eval --agent aprr`); `resume`
+//! continues from `checkpoint/`.
+
+use crate::decision_checkpoint::{load_decision_checkpoint, save_decision_checkpoint};
+use crate::decision_trainer::DecisionTrainer;
+use crate::error::{TrainError, TrainResult, io_error};
+use crate::learning_curve::write_learning_curves;
+use crate::objectnav_envs::ObjectNavEnvs;
+use crate::train_checkpoint::whole_checkpoint_dir;
+use crate::train_config::TrainConfig;
+use crate::train_run::{RunOptions, append_metric, progress_bar, read_metrics, write_metrics};
+use crate::update_metrics::UpdateMetrics;
+
+/// Trains stage 2 to `config.total_env_steps`, checkpointing every `checkpoint_every` updates
+/// and at the end. Returns every update's metrics (a resumed run's earlier ones included).
+pub fn run_decision_training(
+    config: TrainConfig,
+    envs: ObjectNavEnvs,
+    options: &RunOptions,
+) -> TrainResult<Vec<UpdateMetrics>> {
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let _lock = aprr_run_dir::RunLock::acquire(out)?;
+    let mut trainer = DecisionTrainer::new(config.clone(), envs)?;
+    let metrics_path = out.join("metrics.jsonl");
+    let mut history = Vec::new();
+    if options.resume {
+        load_decision_checkpoint(&mut trainer, &out.join("checkpoint"))?;
+        history = read_metrics(&metrics_path, trainer.updates())?;
+    } else if whole_checkpoint_dir(&out.join("checkpoint")).exists() {
+        return Err(TrainError::Config {
+            field: out.display().to_string(),
+            message: "holds a run already: pass --resume to continue it or choose another --out"
+                .into(),
+        });
+    }
+    aprr_run_dir::atomic_write(&out.join("config.toml"), config.to_toml()?.as_bytes())?;
+    write_metrics(&metrics_path, &history)?;
+    let bar = progress_bar(options, &config, trainer.env_steps());
+    while !trainer.finished() {
+        let m = trainer.update()?;
+        append_metric(&metrics_path, &m)?;
+        bar.set_position(m.env_steps.min(config.total_env_steps));
+        let line = format!(
+            "success {:.2}, return {:.2}, lambda {:.3} +- {:.3}, overrules {:.3}, {:.0} steps/s",
+            m.success_rate,
+            m.mean_return,
+            m.lambda_mean,
+            m.lambda_std,
+            m.overrule_share,
+            m.steps_per_s
+        );
+        bar.set_message(line.clone());
+        let at_checkpoint =
+            trainer.updates().is_multiple_of(config.checkpoint_every) || trainer.finished();
+        if !options.progress {
+            // A batch job: a plain line per update (lambda collapsing shows at once).
+            eprintln!(
+                "update {}, {}/{} env steps: {line}",
+                m.update, m.env_steps, config.total_env_steps
+            );
+        }
+        history.push(m);
+        if at_checkpoint {
+            let dir = out.join("checkpoint");
+            save_decision_checkpoint(&trainer, &dir)?;
+            let from = dir.join("model.safetensors");
+            let bytes = std::fs::read(&from).map_err(io_error(&from))?;
+            aprr_run_dir::atomic_write(&out.join("model.safetensors"), &bytes)?;
+            write_learning_curves(out, &options.name, &history)?;
+        }
+    }
+    bar.finish_and_clear();
+    Ok(history)
+}

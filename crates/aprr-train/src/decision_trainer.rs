@@ -1,0 +1,462 @@
+//! APRR's stage 2 (paper Sec. 3.4, Eq. 5-6): PPO on the Decision Net alone, on top of the frozen
+//! stage-1 policy and the Rule Model. Each rollout step: the policy gives A_rl (its STOP gated by
+//! its STOP head, when it has one) and its LSTM state h, Rule* (run by the environments on the
+//! same percepts and told what was executed) gives A_rule, the Decision Net gives lambda and a
+//! value from [h, A_rl, A_rule, F and D, the progress]; the action is sampled from A_final =
+//! lambda A_rl + (1 - lambda) A_rule, and its log A_final(a) is kept. With the policy frozen,
+//! A_rl and h are constants of the rollout: the update re-runs only the Decision Net (on shuffled
+//! samples, it has no recurrence), with the PPO loss on the mixture's log-probabilities, so the
+//! gradient reaches lambda through Eq. 5.
+
+use crate::error::{TrainError, TrainResult};
+use crate::gae::compute_gae;
+use crate::grad_clip::clip_global_norm;
+use crate::objectnav_envs::ObjectNavEnvs;
+use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
+use crate::rollout::{explained_variance, gather};
+use crate::train_config::TrainConfig;
+use crate::trainer::{STATS_WINDOW, TrainerState};
+use crate::update_metrics::UpdateMetrics;
+use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
+use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use aprr_policy::burn::prelude::*;
+use aprr_policy::burn::tensor::activation::sigmoid;
+use aprr_policy::{
+    ActionSelection, ActorCritic, CheckpointMeta, DecisionNet, MIN_PROB, ObsBatch, Policy,
+    PolicyState, PolicyStep, choose, decision_input, float_tensor, gated_distribution,
+    load_checkpoint, mix, mixture_log_probs, rule_distribution, to_vec, visit_stats_into,
+};
+use aprr_types::Action;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// One rollout of stage 2, time-major (`index = step * N + env`).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct DecisionRollout {
+    /// The Decision Net's inputs `[T * N * width]`.
+    pub(crate) inputs: Vec<f32>,
+    /// A_rl `[T * N * 4]`.
+    pub(crate) a_rl: Vec<f32>,
+    /// A_rule `[T * N * 4]`.
+    pub(crate) a_rule: Vec<f32>,
+    pub(crate) actions: Vec<i64>,
+    pub(crate) logp: Vec<f32>,
+    pub(crate) values: Vec<f32>,
+    pub(crate) rewards: Vec<f32>,
+    pub(crate) dones: Vec<f32>,
+    pub(crate) lambdas: Vec<f32>,
+    pub(crate) overruled: Vec<bool>,
+}
+
+/// One step's Decision Net inputs and mixture parts for all environments.
+struct StepParts {
+    inputs: Vec<f32>,
+    a_rl: Vec<[f32; 4]>,
+    a_rule: Vec<[f32; 4]>,
+    ruled: Vec<Action>,
+}
+
+/// Stage 2's trainer.
+pub struct DecisionTrainer {
+    pub(crate) config: TrainConfig,
+    pub(crate) envs: ObjectNavEnvs,
+    /// The frozen stage-1 policy (saved beside the Decision Net) and its metadata.
+    pub(crate) explorer: ActorCritic,
+    pub(crate) explorer_meta: CheckpointMeta,
+    policy: Policy,
+    pub(crate) state: PolicyState,
+    pub(crate) keep: Vec<f32>,
+    pub(crate) decision: DecisionNet,
+    pub(crate) device: Device,
+    pub(crate) optimizer: ModuleOptimizer,
+    pub(crate) rng: ChaCha8Rng,
+    pub(crate) updates: u64,
+    pub(crate) env_steps: u64,
+    pub(crate) episodes: u64,
+    pub(crate) wall_s: f64,
+    pub(crate) window: VecDeque<EpisodeStats>,
+    obs: ObsBatch,
+    infos: Vec<StepInfo>,
+    roll: DecisionRollout,
+    width: usize,
+}
+
+impl DecisionTrainer {
+    /// A fresh stage 2 on the stage-1 policy of `config.init_weights` (its network must be the
+    /// config's `[net]`), the Decision Net from `config.seed`.
+    pub fn new(config: TrainConfig, envs: ObjectNavEnvs) -> TrainResult<Self> {
+        config.validate()?;
+        let inference = Device::flex();
+        let path = std::path::Path::new(&config.init_weights);
+        let (explorer, explorer_meta) = load_checkpoint(path, &inference)?;
+        if explorer_meta.net != config.net {
+            return Err(TrainError::Config {
+                field: "init_weights".into(),
+                message: format!(
+                    "{}: the stage-1 policy's net_config differs from this config's [net]; stage 2 \
+                     runs the policy as it was trained: copy its [net] (`aprr train --config ... \
+                     --print-config` of its run)",
+                    path.display()
+                ),
+            });
+        }
+        let device = Device::flex().autodiff();
+        let decision =
+            DecisionNet::seeded(&config.decision, config.net.hidden, &device, config.seed);
+        let n = config.num_envs;
+        let width = config.decision.input_len(config.net.hidden);
+        Ok(Self {
+            policy: Policy::new(&explorer, config.net.clone()),
+            state: PolicyState::zeros(n, config.net.hidden, &inference),
+            keep: vec![0.0; n],
+            optimizer: AdamConfig::new()
+                .with_epsilon(config.optimizer.adam_eps)
+                .init(),
+            rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7070_0000),
+            obs: ObsBatch::zeros(&config.net, n),
+            infos: vec![StepInfo::default(); n],
+            roll: DecisionRollout::default(),
+            width,
+            explorer,
+            explorer_meta,
+            decision,
+            device,
+            envs,
+            config,
+            updates: 0,
+            env_steps: 0,
+            episodes: 0,
+            wall_s: 0.0,
+            window: VecDeque::new(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// Updates done.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// Environment steps done.
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+
+    /// Whether the budget is spent.
+    pub fn finished(&self) -> bool {
+        self.env_steps >= self.config.total_env_steps
+    }
+
+    /// The Decision Net being trained.
+    pub fn decision(&self) -> &DecisionNet {
+        &self.decision
+    }
+
+    /// One update: rollout with the mixture, GAE, PPO epochs on the Decision Net.
+    pub fn update(&mut self) -> TrainResult<UpdateMetrics> {
+        let t0 = Instant::now();
+        let before = self.envs.timings();
+        let net = self.decision.valid();
+        let (inference_s, env_wall_s) = self.collect_rollout(&net)?;
+        let t_learn = Instant::now();
+        let last_values = self.bootstrap_values(&net)?;
+        let p = &self.config.ppo;
+        let (advantages, returns) = compute_gae(
+            &self.roll.rewards,
+            &self.roll.values,
+            &self.roll.dones,
+            &last_values,
+            p.gamma,
+            p.gae_lambda,
+        );
+        let mut m = UpdateMetrics {
+            phase: "decision".into(),
+            ..UpdateMetrics::default()
+        };
+        self.learn(&advantages, &returns, &mut m);
+        m.learning_s = t_learn.elapsed().as_secs_f64();
+        self.updates += 1;
+        self.env_steps += self.config.batch_steps();
+        let elapsed = t0.elapsed().as_secs_f64();
+        self.wall_s += elapsed;
+        self.fill_metrics(&mut m, elapsed, &returns, before, inference_s, env_wall_s);
+        Ok(m)
+    }
+
+    /// Steps the environments `rollout_steps` times with actions sampled from A_final.
+    fn collect_rollout(&mut self, net: &DecisionNet) -> TrainResult<(f64, f64)> {
+        let (t, n) = (self.config.rollout_steps, self.config.num_envs);
+        self.roll = DecisionRollout::default();
+        let (mut inference_s, mut env_s) = (0.0, 0.0);
+        let mut actions = vec![Action::Stop; n];
+        for _ in 0..t {
+            let t_env = Instant::now();
+            self.envs.observe(&self.config.net, &mut self.obs)?;
+            env_s += t_env.elapsed().as_secs_f64();
+            let t_inf = Instant::now();
+            let out = self.policy.step(&self.obs, &mut self.state, &self.keep)?;
+            let parts = self.step_parts(&out, &self.state)?;
+            let (lambdas, values) = self.decide(net, &parts.inputs);
+            inference_s += t_inf.elapsed().as_secs_f64();
+            for (i, a) in actions.iter_mut().enumerate() {
+                let p = mix(lambdas[i], &parts.a_rl[i], &parts.a_rule[i]);
+                *a = choose(&p, ActionSelection::Sample, &mut self.rng);
+                let r = &mut self.roll;
+                r.actions.push(a.index() as i64);
+                r.logp.push(p[a.index()].max(MIN_PROB).ln());
+                r.a_rl.extend_from_slice(&parts.a_rl[i]);
+                r.a_rule.extend_from_slice(&parts.a_rule[i]);
+                r.overruled.push(*a != parts.ruled[i]);
+            }
+            self.roll.inputs.extend_from_slice(&parts.inputs);
+            self.roll.values.extend_from_slice(&values);
+            self.roll.lambdas.extend_from_slice(&lambdas);
+            let t_env = Instant::now();
+            self.envs.step(&actions, &mut self.infos)?;
+            env_s += t_env.elapsed().as_secs_f64();
+            self.record_step();
+        }
+        Ok((inference_s, env_s))
+    }
+
+    /// The Decision Net's inputs and the mixture's parts of every environment at this step
+    /// (`state`: the policy's state after the step `out` came from).
+    fn step_parts(&self, out: &PolicyStep, state: &PolicyState) -> TrainResult<StepParts> {
+        let n = self.config.num_envs;
+        let hidden = self.config.net.hidden;
+        let d = &self.config.decision;
+        let h = state.to_vecs().0;
+        let mut parts = StepParts {
+            inputs: Vec::with_capacity(n * self.width),
+            a_rl: Vec::with_capacity(n),
+            a_rule: Vec::with_capacity(n),
+            ruled: Vec::with_capacity(n),
+        };
+        let mut stats = Vec::new();
+        for i in 0..n {
+            let actor: [f32; 4] = out.probs[4 * i..4 * i + 4].try_into().expect("4 actions");
+            let a_rl = gated_distribution(&actor, out.stop.get(i).copied());
+            let (ruled, own, map) = self.envs.rule_model(i).ok_or(TrainError::Config {
+                field: "task.kind".into(),
+                message: "stage 2 needs the environments' Rule Model".into(),
+            })?;
+            let a_rule = rule_distribution(ruled, &own, d.rule_one_hot);
+            stats.clear();
+            if d.map_stats {
+                visit_stats_into(map, &d.windows, &mut stats);
+            }
+            let progress = self.envs.episode_steps(i) as f32 / d.progress_steps as f32;
+            let hi = &h[i * hidden..(i + 1) * hidden];
+            decision_input(hi, &a_rl, &a_rule, &stats, progress, &mut parts.inputs);
+            parts.a_rl.push(a_rl);
+            parts.a_rule.push(a_rule);
+            parts.ruled.push(ruled);
+        }
+        Ok(parts)
+    }
+
+    /// lambda and the value of each input row.
+    fn decide(&self, net: &DecisionNet, inputs: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let device = Device::flex();
+        let out = net.forward(inputs, self.width, &device);
+        (to_vec(sigmoid(out.lambda_logits)), to_vec(out.values))
+    }
+
+    /// The values of the observations after the rollout (GAE's bootstrap).
+    fn bootstrap_values(&mut self, net: &DecisionNet) -> TrainResult<Vec<f32>> {
+        self.envs.observe(&self.config.net, &mut self.obs)?;
+        let mut state = self.state.clone();
+        let out = self.policy.step(&self.obs, &mut state, &self.keep)?;
+        let parts = self.step_parts(&out, &state)?;
+        Ok(self.decide(net, &parts.inputs).1)
+    }
+
+    /// Stores one step's rewards and episode ends.
+    fn record_step(&mut self) {
+        for (i, info) in self.infos.iter().enumerate() {
+            self.roll.rewards.push(info.reward);
+            self.roll.dones.push(if info.done { 1.0 } else { 0.0 });
+            self.keep[i] = if info.done { 0.0 } else { 1.0 };
+            if let Some(e) = info.episode {
+                self.episodes += 1;
+                self.window.push_back(e);
+                if self.window.len() > STATS_WINDOW {
+                    self.window.pop_front();
+                }
+            }
+        }
+    }
+
+    /// PPO epochs on shuffled minibatches of the rollout's samples.
+    fn learn(&mut self, advantages: &[f32], returns: &[f32], m: &mut UpdateMetrics) {
+        let (p, o) = (self.config.ppo.clone(), self.config.optimizer.clone());
+        let c = LossCoefficients {
+            clip: p.clip,
+            value: p.value_coef,
+            entropy: p.entropy_coef,
+            clip_value: p.clip_value_loss,
+        };
+        let total = self.roll.actions.len();
+        let per = (total / o.minibatches).max(1);
+        let mut order: Vec<usize> = (0..total).collect();
+        let (mut sums, mut count) = ([0.0f32; 6], 0.0f32);
+        for _ in 0..o.epochs {
+            order.shuffle(&mut self.rng);
+            let mut kl = 0.0;
+            for index in order.chunks(per) {
+                let s = self.minibatch_step(index, advantages, returns, &c, p.normalize_advantages);
+                sums.iter_mut().zip(s).for_each(|(a, v)| *a += v);
+                count += 1.0;
+                kl = s[3];
+            }
+            if p.target_kl > 0.0 && kl > p.target_kl {
+                break;
+            }
+        }
+        let [pl, vl, en, kl, cf, gn] = sums.map(|s| s / count.max(1.0));
+        (m.policy_loss, m.value_loss, m.entropy) = (pl, vl, en);
+        (m.approx_kl, m.clipfrac, m.grad_norm) = (kl, cf, gn);
+    }
+
+    /// One gradient step on the samples `index`; returns policy loss, value loss, entropy,
+    /// approximate KL, clip fraction and the gradient norm.
+    fn minibatch_step(
+        &mut self,
+        index: &[usize],
+        advantages: &[f32],
+        returns: &[f32],
+        c: &LossCoefficients,
+        normalize: bool,
+    ) -> [f32; 6] {
+        let (b, w, dev) = (index.len(), self.width, self.device.clone());
+        let r = &self.roll;
+        let rows = |v: &[f32], k: usize| -> Vec<f32> {
+            index
+                .iter()
+                .flat_map(|&i| v[i * k..(i + 1) * k].iter().copied())
+                .collect()
+        };
+        let out = self.decision.forward(&rows(&r.inputs, w), w, &dev);
+        let a_rl = float_tensor(&rows(&r.a_rl, 4), [b, 4], &dev);
+        let a_rule = float_tensor(&rows(&r.a_rule, 4), [b, 4], &dev);
+        let logp_all = mixture_log_probs(sigmoid(out.lambda_logits), a_rl, a_rule);
+        let mut adv = gather(advantages, index);
+        if normalize {
+            normalize_advantages(&mut adv);
+        }
+        let (actions, old_logp) = (gather(&r.actions, index), gather(&r.logp, index));
+        let (old_values, ret) = (gather(&r.values, index), gather(returns, index));
+        let targets = LossTargets {
+            actions: &actions,
+            old_logp: &old_logp,
+            old_values: &old_values,
+            advantages: &adv,
+            returns: &ret,
+        };
+        let loss = ppo_loss_of_log_probs(logp_all, out.values, &targets, c);
+        let mut grads = GradientsParams::from_grads(loss.total.backward(), &self.decision);
+        let norm = clip_global_norm(
+            &self.decision,
+            &mut grads,
+            self.config.optimizer.max_grad_norm,
+        );
+        let lr = self.config.optimizer.lr;
+        self.decision = self.optimizer.step(lr, self.decision.clone(), grads);
+        [
+            loss.policy,
+            loss.value,
+            loss.entropy,
+            loss.approx_kl,
+            loss.clipfrac,
+            norm,
+        ]
+    }
+
+    /// The update's counters, episode statistics, lambda's statistics and timings.
+    fn fill_metrics(
+        &self,
+        m: &mut UpdateMetrics,
+        elapsed: f64,
+        returns: &[f32],
+        before: crate::vec_env::EnvTimings,
+        inference_s: f64,
+        env_wall_s: f64,
+    ) {
+        let w = self.window.len().max(1) as f32;
+        let after = self.envs.timings();
+        let l = &self.roll.lambdas;
+        let mean = l.iter().sum::<f32>() / l.len().max(1) as f32;
+        let var = l.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / l.len().max(1) as f32;
+        m.update = self.updates;
+        m.env_steps = self.env_steps;
+        m.wall_s = self.wall_s;
+        m.steps_per_s = self.config.batch_steps() as f64 / elapsed;
+        m.episodes = self.episodes;
+        m.mean_return = self.window.iter().map(|e| e.episode_return).sum::<f32>() / w;
+        m.success_rate = self.window.iter().filter(|e| e.success).count() as f32 / w;
+        m.mean_episode_steps = self.window.iter().map(|e| e.steps as f32).sum::<f32>() / w;
+        m.explained_variance = explained_variance(&self.roll.values, returns);
+        m.sim_s = after.sim_s - before.sim_s;
+        m.perception_s = after.perception_s - before.perception_s;
+        m.env_wall_s = env_wall_s;
+        m.inference_s = inference_s;
+        m.lambda_mean = mean;
+        m.lambda_std = var.sqrt();
+        let o = &self.roll.overruled;
+        m.overrule_share = o.iter().filter(|&&x| x).count() as f32 / o.len().max(1) as f32;
+    }
+
+    /// The trainer's counters and states, for a checkpoint.
+    pub(crate) fn trainer_state(&self) -> TrainerState {
+        let (h, c) = self.state.to_vecs();
+        TrainerState {
+            updates: self.updates,
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            wall_s: self.wall_s,
+            rng: (
+                self.rng.get_seed(),
+                self.rng.get_stream(),
+                self.rng.get_word_pos().to_string(),
+            ),
+            h,
+            c,
+            keep: self.keep.clone(),
+            window: self
+                .window
+                .iter()
+                .map(|e| (e.episode_return, e.success, e.steps))
+                .collect(),
+        }
+    }
+
+    /// Restores what [`trainer_state`](Self::trainer_state) saved (`word_pos`: the RNG's).
+    pub(crate) fn restore_state(&mut self, s: TrainerState, word_pos: u128) {
+        self.updates = s.updates;
+        self.env_steps = s.env_steps;
+        self.episodes = s.episodes;
+        self.wall_s = s.wall_s;
+        let (seed, stream, _) = s.rng;
+        self.rng = ChaCha8Rng::from_seed(seed);
+        self.rng.set_stream(stream);
+        self.rng.set_word_pos(word_pos);
+        self.state = PolicyState::from_vecs(&s.h, &s.c, self.config.net.hidden, &Device::flex());
+        self.keep = s.keep;
+        self.window = s
+            .window
+            .into_iter()
+            .map(|(episode_return, success, steps)| EpisodeStats {
+                episode_return,
+                success,
+                steps,
+            })
+            .collect();
+    }
+}

@@ -51,6 +51,33 @@ pub(crate) struct DecisionRollout {
     pub(crate) overruled: Vec<bool>,
 }
 
+/// A minibatch of stage-2 samples: the Decision Net's inputs (`width` each), the mixture's
+/// parts and PPO's targets.
+pub(crate) struct MixtureBatch<'a> {
+    pub(crate) inputs: &'a [f32],
+    pub(crate) width: usize,
+    pub(crate) a_rl: &'a [f32],
+    pub(crate) a_rule: &'a [f32],
+    pub(crate) targets: LossTargets<'a>,
+}
+
+/// PPO's loss of the mixture (Eq. 5) the Decision Net gives on `batch`, and its values: the
+/// log-probabilities are `log(lambda A_rl + (1 - lambda) A_rule)`, so the gradient reaches lambda.
+pub(crate) fn mixture_ppo_loss(
+    decision: &DecisionNet,
+    batch: &MixtureBatch<'_>,
+    c: &LossCoefficients,
+    device: &Device,
+) -> (crate::ppo_loss::PpoLoss, Tensor<1>) {
+    let b = batch.targets.actions.len();
+    let out = decision.forward(batch.inputs, batch.width, device);
+    let a_rl = float_tensor(batch.a_rl, [b, 4], device);
+    let a_rule = float_tensor(batch.a_rule, [b, 4], device);
+    let logp_all = mixture_log_probs(sigmoid(out.lambda_logits), a_rl, a_rule);
+    let loss = ppo_loss_of_log_probs(logp_all, out.values.clone(), &batch.targets, c);
+    (loss, out.values)
+}
+
 /// One step's Decision Net inputs and mixture parts for all environments.
 struct StepParts {
     inputs: Vec<f32>,
@@ -159,7 +186,8 @@ impl DecisionTrainer {
         &self.decision
     }
 
-    /// One update: rollout with the mixture, GAE, PPO epochs on the Decision Net.
+    /// One update: rollout with the mixture, GAE, PPO epochs on the Decision Net (its critic
+    /// alone for the first `aprr.critic_warmup_updates`).
     pub fn update(&mut self) -> TrainResult<UpdateMetrics> {
         let t0 = Instant::now();
         let before = self.envs.timings();
@@ -176,8 +204,14 @@ impl DecisionTrainer {
             p.gamma,
             p.gae_lambda,
         );
+        let warmup = self.updates < self.config.aprr.critic_warmup_updates;
         let mut m = UpdateMetrics {
-            phase: "decision".into(),
+            phase: if warmup {
+                "decision-critic"
+            } else {
+                "decision"
+            }
+            .into(),
             ..UpdateMetrics::default()
         };
         self.learn(&advantages, &returns, &mut m);
@@ -335,7 +369,7 @@ impl DecisionTrainer {
         c: &LossCoefficients,
         normalize: bool,
     ) -> [f32; 6] {
-        let (b, w, dev) = (index.len(), self.width, self.device.clone());
+        let (w, dev) = (self.width, self.device.clone());
         let r = &self.roll;
         let rows = |v: &[f32], k: usize| -> Vec<f32> {
             index
@@ -343,25 +377,33 @@ impl DecisionTrainer {
                 .flat_map(|&i| v[i * k..(i + 1) * k].iter().copied())
                 .collect()
         };
-        let out = self.decision.forward(&rows(&r.inputs, w), w, &dev);
-        let a_rl = float_tensor(&rows(&r.a_rl, 4), [b, 4], &dev);
-        let a_rule = float_tensor(&rows(&r.a_rule, 4), [b, 4], &dev);
-        let logp_all = mixture_log_probs(sigmoid(out.lambda_logits), a_rl, a_rule);
         let mut adv = gather(advantages, index);
         if normalize {
             normalize_advantages(&mut adv);
         }
         let (actions, old_logp) = (gather(&r.actions, index), gather(&r.logp, index));
         let (old_values, ret) = (gather(&r.values, index), gather(returns, index));
-        let targets = LossTargets {
-            actions: &actions,
-            old_logp: &old_logp,
-            old_values: &old_values,
-            advantages: &adv,
-            returns: &ret,
+        let batch = MixtureBatch {
+            inputs: &rows(&r.inputs, w),
+            width: w,
+            a_rl: &rows(&r.a_rl, 4),
+            a_rule: &rows(&r.a_rule, 4),
+            targets: LossTargets {
+                actions: &actions,
+                old_logp: &old_logp,
+                old_values: &old_values,
+                advantages: &adv,
+                returns: &ret,
+            },
         };
-        let loss = ppo_loss_of_log_probs(logp_all, out.values, &targets, c);
-        let mut grads = GradientsParams::from_grads(loss.total.backward(), &self.decision);
+        let (loss, values) = mixture_ppo_loss(&self.decision, &batch, c, &dev);
+        let total = if self.updates < self.config.aprr.critic_warmup_updates {
+            // The critic's warm-up: its value loss alone, lambda untouched.
+            crate::ppo_loss::value_regression(values, &ret) * c.value
+        } else {
+            loss.total
+        };
+        let mut grads = GradientsParams::from_grads(total.backward(), &self.decision);
         let norm = clip_global_norm(
             &self.decision,
             &mut grads,
@@ -458,5 +500,101 @@ impl DecisionTrainer {
                 steps,
             })
             .collect();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aprr_policy::DecisionConfig;
+    use rand::Rng;
+
+    /// The recipe on a small task: two kinds of state; in one the policy's A_rl is right and the
+    /// rules' A_rule wrong, in the other the reverse (reward 1 for the right action). Starting
+    /// near the rules (lambda 0.12), PPO on the mixture raises lambda where the policy is right
+    /// and lowers it where the rules are, and the mixture's success rises.
+    #[test]
+    fn ppo_on_the_mixture_learns_where_to_trust_the_policy() {
+        let config = DecisionConfig {
+            hidden: 16,
+            map_stats: false,
+            ..DecisionConfig::default()
+        };
+        let device = Device::flex().autodiff();
+        let mut net = DecisionNet::seeded(&config, 1, &device, 7);
+        let mut optimizer = AdamConfig::new().init();
+        let width = config.input_len(1);
+        let right = [0.0, 0.9, 0.05, 0.05]; // MOVE_FORWARD, the right action in both kinds
+        let wrong = [0.0, 0.05, 0.05, 0.9];
+        let kinds = [(1.0f32, right, wrong), (-1.0f32, wrong, right)];
+        let c = LossCoefficients {
+            clip: 0.2,
+            value: 0.5,
+            entropy: 0.0,
+            clip_value: false,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let lambda_of = |net: &DecisionNet, x: f32, a_rl: &[f32; 4], a_rule: &[f32; 4]| {
+            let mut input = Vec::new();
+            decision_input(&[x], a_rl, a_rule, &[], 0.0, &mut input);
+            let out = net.valid().forward(&input, width, &Device::flex());
+            to_vec(sigmoid(out.lambda_logits))[0]
+        };
+        let success = |net: &DecisionNet| {
+            kinds
+                .iter()
+                .map(|(x, a, b)| mix(lambda_of(net, *x, a, b), a, b)[1])
+                .sum::<f32>()
+                / 2.0
+        };
+        let before = success(&net);
+        for _ in 0..60 {
+            let (mut inputs, mut a_rl, mut a_rule) = (Vec::new(), Vec::new(), Vec::new());
+            let (mut actions, mut logp, mut rewards) = (Vec::new(), Vec::new(), Vec::new());
+            for k in 0..64 {
+                let (x, a, b) = kinds[k % 2];
+                let p = mix(lambda_of(&net, x, &a, &b), &a, &b);
+                let action = aprr_policy::sample_index(&p, rng.random::<f32>());
+                decision_input(&[x], &a, &b, &[], 0.0, &mut inputs);
+                a_rl.extend_from_slice(&a);
+                a_rule.extend_from_slice(&b);
+                actions.push(action as i64);
+                logp.push(p[action].max(MIN_PROB).ln());
+                rewards.push(if action == 1 { 1.0 } else { 0.0 });
+            }
+            let values = to_vec(net.valid().forward(&inputs, width, &Device::flex()).values);
+            let mut adv: Vec<f32> = rewards.iter().zip(&values).map(|(r, v)| r - v).collect();
+            normalize_advantages(&mut adv);
+            for _ in 0..2 {
+                let batch = MixtureBatch {
+                    inputs: &inputs,
+                    width,
+                    a_rl: &a_rl,
+                    a_rule: &a_rule,
+                    targets: LossTargets {
+                        actions: &actions,
+                        old_logp: &logp,
+                        old_values: &values,
+                        advantages: &adv,
+                        returns: &rewards,
+                    },
+                };
+                let (loss, _) = mixture_ppo_loss(&net, &batch, &c, &device);
+                let grads = GradientsParams::from_grads(loss.total.backward(), &net);
+                net = optimizer.step(1e-2, net, grads);
+            }
+        }
+        let trust_policy = lambda_of(&net, 1.0, &right, &wrong);
+        let trust_rules = lambda_of(&net, -1.0, &wrong, &right);
+        assert!(
+            trust_policy > 0.6,
+            "lambda where the policy is right: {trust_policy}"
+        );
+        assert!(
+            trust_rules < 0.1,
+            "lambda where the rules are right: {trust_rules}"
+        );
+        let after = success(&net);
+        assert!(after > before + 0.2, "success {before} -> {after}");
     }
 }

@@ -1,7 +1,8 @@
 //! The learning curve: success rate and mean return (over the last 100 episodes) against
 //! environment steps, two panels, as SVG or PNG (by the file's extension, `aprr-plot`); for a
 //! STOP-head run (whose policy never STOPs) the head's held-out precision and recall instead.
-//! The training phases (cloning, PPO, STOP head) are shaded and named.
+//! The training phases (cloning, PPO, STOP head, APRR's Decision Net) are shaded and named;
+//! a stage-2 run shows lambda's mean beside the success rate.
 
 use crate::error::{TrainError, TrainResult};
 use crate::update_metrics::UpdateMetrics;
@@ -79,6 +80,13 @@ fn draw<DB: DrawingBackend>(
             ("STOP head: held-out recall at 0.5 (10 updates)", |m| {
                 m.stop_recall as f64
             }),
+        ]
+    } else if metrics.iter().any(|m| m.phase.starts_with("decision")) {
+        [
+            ("success rate (last 100 episodes)", |m| {
+                m.success_rate as f64
+            }),
+            ("lambda, mean over the rollout", |m| m.lambda_mean as f64),
         ]
     } else {
         [
@@ -161,8 +169,8 @@ fn phase_spans(metrics: &[UpdateMetrics]) -> Vec<(&str, f64, f64)> {
 /// The light colour a phase is shaded with.
 fn phase_colour(phase: &str) -> RGBColor {
     match phase {
-        "bc" => RGBColor(255, 236, 210),
-        "ppo" => RGBColor(222, 235, 255),
+        "bc" | "decision-critic" => RGBColor(255, 236, 210),
+        "ppo" | "decision" => RGBColor(222, 235, 255),
         _ => RGBColor(226, 246, 226),
     }
 }
@@ -173,6 +181,8 @@ fn phase_name(phase: &str) -> &str {
         "bc" => "cloning (the expert drives a falling share)",
         "ppo" => "PPO",
         "stop-head" => "STOP head",
+        "decision-critic" => "Decision Net's critic alone",
+        "decision" => "Decision Net (PPO on lambda)",
         other => other,
     }
 }

@@ -54,11 +54,14 @@ pub struct TrainConfig {
 
 /// APRR's stage 2 (paper Eq. 6): the Decision Net trained by PPO on top of the stage-1 policy
 /// named by `init_weights`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AprrStageConfig {
     /// Fine-tune the stage-1 policy with the Decision Net (false: frozen, the default).
     pub finetune_explorer: bool,
+    /// Updates at the start that train the Decision Net's critic alone, lambda frozen (the
+    /// critic learns the warm-started mixture's values before its advantages steer lambda).
+    pub critic_warmup_updates: u64,
 }
 
 /// Adam and the passes over each rollout, for every phase.
@@ -186,6 +189,15 @@ pub enum TaskKind {
     /// APRR's stage 2: the Decision Net by PPO on the frozen stage-1 policy and Rule*,
     /// reward Eq. 6.
     AprrStage2,
+}
+
+impl Default for AprrStageConfig {
+    fn default() -> Self {
+        Self {
+            finetune_explorer: false,
+            critic_warmup_updates: 5,
+        }
+    }
 }
 
 impl TaskKind {

@@ -1,0 +1,162 @@
+//! APRR's stage 2: the Decision Net trains on a frozen stage-1 policy; a run stopped after its
+//! first update and resumed matches an uninterrupted one update for update; the run's
+//! `model.safetensors` is an `aprr-explore` file holding both networks; a stage-1 checkpoint
+//! whose network is not the config's is refused naming the field.
+
+use aprr_policy::{
+    ActorCritic, CheckpointMeta, NetConfig, burn::prelude::Device, load_aprr_checkpoint,
+    load_checkpoint, save_checkpoint,
+};
+use aprr_train::{
+    DecisionTrainer, ObjectNavEnvs, OptimizerConfig, RunOptions, TaskKind, TrainConfig,
+    run_decision_training,
+};
+use std::path::{Path, PathBuf};
+
+fn net() -> NetConfig {
+    NetConfig {
+        image_features: 16,
+        pose_features: 8,
+        goal_embedding: 2,
+        action_embedding: 4,
+        hidden: 16,
+        ..NetConfig::default()
+    }
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aprr_decision_{name}_{}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A stage-1 policy of `net` saved in `dir`, and a stage-2 config on it.
+fn config(dir: &Path, net: NetConfig) -> TrainConfig {
+    let path = dir.join("stage1.safetensors");
+    let meta = CheckpointMeta {
+        net: net.clone(),
+        env_steps: 0,
+        updates: 0,
+        note: "test".into(),
+    };
+    save_checkpoint(&path, &ActorCritic::seeded(&net, &Device::flex(), 5), &meta).unwrap();
+    let mut c = TrainConfig {
+        num_envs: 2,
+        rollout_steps: 16,
+        total_env_steps: 64,
+        checkpoint_every: 1,
+        init_weights: path.display().to_string(),
+        optimizer: OptimizerConfig {
+            minibatches: 2,
+            lr: 1e-2,
+            ..OptimizerConfig::default()
+        },
+        net,
+        ..TrainConfig::default()
+    };
+    c.task.kind = TaskKind::AprrStage2;
+    c.task.max_steps = 40;
+    c.aprr.critic_warmup_updates = 1;
+    c
+}
+
+fn options(out: &Path, resume: bool) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        resume,
+        progress: false,
+        name: "test".into(),
+    }
+}
+
+/// The learning statistics of each update (timings aside).
+fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 6]> {
+    m.iter()
+        .map(|m| {
+            [
+                m.policy_loss,
+                m.value_loss,
+                m.entropy,
+                m.lambda_mean,
+                m.lambda_std,
+                m.mean_return,
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn stage_two_resumes_exactly_and_writes_both_networks() {
+    let d = dir("resume");
+    let c = config(&d, net());
+    let whole = d.join("whole");
+    let all = run_decision_training(
+        c.clone(),
+        ObjectNavEnvs::new(&c).unwrap(),
+        &options(&whole, false),
+    )
+    .unwrap();
+    assert_eq!(all.len(), 2);
+    assert_eq!(all[0].phase, "decision-critic");
+    assert_eq!(all[1].phase, "decision");
+    assert!(
+        all.iter()
+            .all(|m| m.lambda_mean > 0.0 && m.lambda_mean < 1.0)
+    );
+
+    let parts = d.join("parts");
+    let first = TrainConfig {
+        total_env_steps: 32,
+        ..c.clone()
+    };
+    run_decision_training(
+        first.clone(),
+        ObjectNavEnvs::new(&first).unwrap(),
+        &options(&parts, false),
+    )
+    .unwrap();
+    let resumed = run_decision_training(
+        c.clone(),
+        ObjectNavEnvs::new(&c).unwrap(),
+        &options(&parts, true),
+    )
+    .unwrap();
+    assert_eq!(learned(&resumed), learned(&all));
+
+    // The run's model holds the untouched stage-1 policy and the trained Decision Net.
+    let (aprr, meta) =
+        load_aprr_checkpoint(&whole.join("model.safetensors"), &Device::flex()).unwrap();
+    assert_eq!(meta.policy.net, net());
+    assert_eq!(meta.policy.env_steps, 64);
+    let (stage1, _) = load_checkpoint(Path::new(&c.init_weights), &Device::flex()).unwrap();
+    let probe = |m: &ActorCritic| {
+        let obs = aprr_policy::ObsBatch::zeros(&net(), 1);
+        let p = aprr_policy::Policy::new(m, net());
+        let mut s = p.initial_state(1);
+        p.step(&obs, &mut s, &[0.0]).unwrap().probs
+    };
+    assert_eq!(
+        probe(&aprr.explorer),
+        probe(&stage1),
+        "stage 2 leaves the policy frozen"
+    );
+    // A plain policy loader refuses the two-network file, naming its format.
+    let e = load_checkpoint(&whole.join("model.safetensors"), &Device::flex()).unwrap_err();
+    assert!(e.to_string().contains("aprr-explore"), "{e}");
+}
+
+#[test]
+fn a_stage_one_checkpoint_of_another_shape_is_refused() {
+    let d = dir("shape");
+    let mut c = config(&d, net());
+    c.net.hidden = 32; // the config's network is not the checkpoint's
+    let e = DecisionTrainer::new(c.clone(), ObjectNavEnvs::new(&c).unwrap())
+        .err()
+        .expect("refused");
+    let text = e.to_string();
+    assert!(
+        text.contains("init_weights") && text.contains("net_config differs"),
+        "{text}"
+    );
+}

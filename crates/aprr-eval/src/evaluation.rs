@@ -513,6 +513,7 @@ fn run_one(
             &trajectory,
             agent.semantic_map(),
             hand_over,
+            agent.lambda_trace(),
         )?;
     }
     Ok(result)

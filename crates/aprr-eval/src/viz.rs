@@ -29,7 +29,9 @@ pub fn save_rgb(path: &Path, img: &RgbImage) -> EvalResult<()> {
 }
 
 /// Writes `viz/episode_NNNN_map.png` (over the agent's semantic map, when it keeps one),
-/// `viz/episode_NNNN_topdown.png` and `viz/episode_NNNN_frames.png` under `out`.
+/// `viz/episode_NNNN_topdown.png` and `viz/episode_NNNN_frames.png` under `out`. With APRR's
+/// `lambdas` (one per exploration step) the top-down path is coloured by lambda: blue where the
+/// rules decide, red where the learned policy does.
 pub fn write_viz(
     out: &Path,
     env: &Env,
@@ -37,6 +39,7 @@ pub fn write_viz(
     trajectory: &Trajectory,
     map: Option<&SemanticMap>,
     hand_over: Option<u32>,
+    lambdas: Option<&[f32]>,
 ) -> EvalResult<()> {
     let dir = out.join("viz");
     std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
@@ -57,12 +60,11 @@ pub fn write_viz(
     for &o in &geometry.candidates {
         top.fill_rect(home.objects[o].footprint.grown(0.08), [230, 0, 200]);
     }
-    for w in trajectory.poses.windows(2) {
-        top.line(
-            Vec2::new(w[0].x, w[0].y),
-            Vec2::new(w[1].x, w[1].y),
-            [30, 60, 230],
-        );
+    for (k, w) in trajectory.poses.windows(2).enumerate() {
+        let colour = lambdas
+            .and_then(|l| l.get(k))
+            .map_or([30, 60, 230], |&l| lambda_colour(l));
+        top.line(Vec2::new(w[0].x, w[0].y), Vec2::new(w[1].x, w[1].y), colour);
     }
     top.pose(episode.start, [220, 30, 30]);
     if let Some(last) = trajectory.poses.last() {
@@ -94,6 +96,14 @@ pub fn write_viz(
         )?;
     }
     Ok(())
+}
+
+/// APRR's path colour at lambda `l`: blue where the rules decide (0), red where the learned
+/// policy does (1), purple between.
+fn lambda_colour(l: f32) -> [u8; 3] {
+    let l = l.clamp(0.0, 1.0);
+    let mix = |a: f32, b: f32| (a + (b - a) * l).round() as u8;
+    [mix(30.0, 230.0), mix(60.0, 20.0), mix(230.0, 20.0)]
 }
 
 /// Pixels per metre of the last mile's close-up.

@@ -75,7 +75,7 @@ const fn paper_sr(sr: f32, percep: &'static str) -> Option<PaperValue> {
     })
 }
 
-const NO_APRR: &str = "the APRR exploration agent (issue 18) is not built yet";
+const APRR_EXPLORE: &str = "models/aprr_explore.safetensors";
 const LAST_MILE: &str = "models/last_mile.safetensors";
 const LAST_MILE_30: &str = "models/last_mile_alpha30.safetensors";
 const RL_STAR: &str = "models/rl_star.safetensors";
@@ -193,7 +193,19 @@ pub const ROWS: &[Row] = &[
         ..row("rl-lm", "RL* + L-M", &[2])
     },
     Row {
-        missing: Some(NO_APRR),
+        eval_args: &[
+            "--agent",
+            "aprr",
+            "--checkpoint",
+            APRR_EXPLORE,
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE,
+            "--last-mile-actions",
+            "greedy",
+        ],
+        needs: &[APRR_EXPLORE, LAST_MILE],
         paper: [
             paper(74.2, 1.96, 0.0447, "GT"),
             paper(64.5, 3.36, 0.0279, "YW*+S2"),
@@ -201,16 +213,61 @@ pub const ROWS: &[Row] = &[
         ..row("aprr", "APRR (conf=0.5, alpha=15)", &[1, 2])
     },
     Row {
-        missing: Some(NO_APRR),
+        eval_args: &[
+            "--agent",
+            "aprr",
+            "--checkpoint",
+            APRR_EXPLORE,
+            "--threshold",
+            "0.3",
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE,
+            "--last-mile-actions",
+            "greedy",
+        ],
+        needs: &[APRR_EXPLORE, LAST_MILE],
         paper: [None, paper(63.3, 3.84, 0.0267, "YW*+S2")],
         modes: &[DET],
         ..row("aprr-conf0.3", "APRR (conf=0.3)", &[2])
     },
     Row {
-        missing: Some(NO_APRR),
+        eval_args: &[
+            "--agent",
+            "aprr",
+            "--checkpoint",
+            APRR_EXPLORE,
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE_30,
+            "--last-mile-actions",
+            "greedy",
+        ],
+        needs: &[APRR_EXPLORE, LAST_MILE_30],
         paper: [paper(68.3, 2.39, 0.0343, "GT"), None],
         modes: &[GT],
         ..row("aprr-alpha30", "APRR (alpha=30)", &[2])
+    },
+    Row {
+        eval_args: &["--agent", "aprr", "--checkpoint", APRR_EXPLORE],
+        needs: &[APRR_EXPLORE],
+        ours: true,
+        ..row("aprr-explore", "APRR exploration (Rule*'s approach)", &[1])
+    },
+    Row {
+        eval_args: &[
+            "--agent",
+            "aprr",
+            "--checkpoint",
+            APRR_EXPLORE,
+            "--lambda",
+            "fixed:1",
+        ],
+        needs: &[APRR_EXPLORE],
+        ours: true,
+        ..row("aprr-lambda1", "APRR, lambda = 1 (the policy alone)", &[1])
     },
     Row {
         eval_args: &["--agent", "rule", "--threshold", "0.3"],

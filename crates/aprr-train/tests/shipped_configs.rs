@@ -59,9 +59,9 @@ fn every_shipped_config_parses_and_validates() {
             checked += 1;
         }
     }
-    // sim, map, rule, uniteam, detector, five train configs (RL*: three, the last mile: two) and
-    // nine experiments.
-    assert_eq!(checked, 19);
+    // sim, map, rule, uniteam, detector, seven train configs (RL*: three, the last mile: two,
+    // APRR's two stages) and nine experiments.
+    assert_eq!(checked, 21);
 }
 
 #[test]

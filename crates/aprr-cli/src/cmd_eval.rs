@@ -108,9 +108,10 @@ pub struct Args {
     /// models/polo_prior.json, counted on the train homes by `aprr polo-prior`).
     #[arg(long)]
     polo_prior: Option<PathBuf>,
-    /// APRR's lambda: `learned` (the Decision Net) or `fixed:X` with X in [0, 1] (ablations:
-    /// `fixed:0` is Rule* as the Rule Model, `fixed:1` the learned policy alone). APRR picks the
-    /// argmax of A_final unless `--rl-actions sample`.
+    /// APRR's lambda: `learned` (the Decision Net), `fixed:X` with X in [0, 1] (ablations:
+    /// `fixed:0` is Rule* as the Rule Model, `fixed:1` the learned policy alone) or `visits:K`
+    /// (the paper's public code's hard switch: the policy while the agent's cell was visited more
+    /// than K times). APRR picks the argmax of A_final unless `--rl-actions sample`.
     #[arg(long, default_value = "learned")]
     lambda: String,
     /// The method's name in summaries and tables (default: from --agent and --last-mile, e.g.

@@ -110,6 +110,7 @@ fn agent_name(config: &EvalConfig) -> String {
             LambdaMode::Fixed(0.0) => "APRR (lambda = 0)",
             LambdaMode::Fixed(1.0) => "APRR (lambda = 1)",
             LambdaMode::Fixed(_) => "APRR (fixed lambda)",
+            LambdaMode::VisitSwitch(_) => "APRR (visit-count switch)",
         },
     };
     match config.last_mile {

@@ -171,6 +171,7 @@ impl RunManifest {
             lambda: (config.agent == AgentKind::Aprr).then(|| match config.lambda {
                 aprr_policy::LambdaMode::Learned => "learned".to_string(),
                 aprr_policy::LambdaMode::Fixed(v) => format!("fixed:{v}"),
+                aprr_policy::LambdaMode::VisitSwitch(k) => format!("visits:{k}"),
             }),
             binary: config.binary.clone(),
         })

@@ -32,6 +32,9 @@ pub enum LambdaMode {
     Learned,
     /// A constant (the ablations: 0 = the Rule Model alone, 1 = the Category Net alone).
     Fixed(f32),
+    /// The paper's public code's hard switch (ours, as a baseline of the Decision Net): lambda 1
+    /// while the visit count F of the agent's cell exceeds this, else 0.
+    VisitSwitch(u16),
 }
 
 impl std::str::FromStr for LambdaMode {
@@ -40,10 +43,17 @@ impl std::str::FromStr for LambdaMode {
         if s == "learned" {
             return Ok(Self::Learned);
         }
+        if let Some(k) = s
+            .strip_prefix("visits:")
+            .and_then(|v| v.parse::<u16>().ok())
+        {
+            return Ok(Self::VisitSwitch(k));
+        }
         match s.strip_prefix("fixed:").and_then(|v| v.parse::<f32>().ok()) {
             Some(v) if (0.0..=1.0).contains(&v) => Ok(Self::Fixed(v)),
             _ => Err(format!(
-                "unknown lambda `{s}`, expected `learned` or `fixed:X` with X in [0, 1]"
+                "unknown lambda `{s}`, expected `learned`, `fixed:X` with X in [0, 1] or \
+                 `visits:K` (1 while the agent's cell was visited more than K times)"
             )),
         }
     }
@@ -110,7 +120,7 @@ impl AprrAgent {
                 device: device.clone(),
             };
             (Policy::new(&explorer, meta.policy.net), Some(d))
-        } else if matches!(lambda, LambdaMode::Fixed(_)) {
+        } else if lambda != LambdaMode::Learned {
             (Policy::from_checkpoint(path)?.0, None)
         } else {
             return Err(PolicyError::Config(format!(
@@ -158,6 +168,14 @@ impl AprrAgent {
     fn lambda(&mut self, a_rl: &[f32; ACTIONS], a_rule: &[f32; ACTIONS]) -> f32 {
         let d = match (self.lambda, &self.decision) {
             (LambdaMode::Fixed(v), _) => return v,
+            (LambdaMode::VisitSwitch(k), _) => {
+                let map = self.rule.map();
+                return if map.visits()[map.agent_cell()] > k {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
             (LambdaMode::Learned, Some(d)) => d,
             (LambdaMode::Learned, None) => return 0.0, // refused at construction
         };
@@ -235,5 +253,38 @@ impl Agent for AprrAgent {
 
     fn lambda_trace(&self) -> Option<&[f32]> {
         Some(&self.trace.lambdas)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lambda_modes_parse_and_bad_ones_are_refused() {
+        assert_eq!("learned".parse::<LambdaMode>(), Ok(LambdaMode::Learned));
+        assert_eq!(
+            "fixed:0.25".parse::<LambdaMode>(),
+            Ok(LambdaMode::Fixed(0.25))
+        );
+        assert_eq!(
+            "visits:25".parse::<LambdaMode>(),
+            Ok(LambdaMode::VisitSwitch(25))
+        );
+        for bad in ["fixed:1.5", "fixed:x", "visits:-1", "always"] {
+            let e = bad.parse::<LambdaMode>().unwrap_err();
+            assert!(e.contains("expected `learned`"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_trace_averages_lambda_and_counts_overrules() {
+        let t = MixtureTrace {
+            lambdas: vec![0.0, 0.5, 1.0, 0.5],
+            overruled: vec![false, true, true, false],
+        };
+        assert_eq!(t.mean_lambda(), 0.5);
+        assert_eq!(t.overrule_share(), 0.5);
+        assert_eq!(MixtureTrace::default().mean_lambda(), 0.0);
     }
 }

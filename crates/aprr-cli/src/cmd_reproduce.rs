@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `aprr reproduce`.
-#[derive(Parser)]
+#[derive(Parser, Clone)]
 pub struct Args {
     /// The paper's tables to reproduce.
     #[arg(long, value_delimiter = ',', default_values_t = [1u8, 2])]
@@ -30,7 +30,8 @@ pub struct Args {
     /// The first N val episodes per row (400: the whole split; 100: the quick version).
     #[arg(long, default_value_t = 400)]
     episodes: usize,
-    /// Worker threads of each evaluation.
+    /// Worker threads: this many rows run at a time, one thread each (a single row: its
+    /// evaluation's threads).
     #[arg(long, default_value_t = 2)]
     threads: usize,
     /// Retrain the learned part of each selected row that has one (the last mile) with seeds
@@ -114,6 +115,79 @@ fn eval_args(
     Ok(v)
 }
 
+/// A row's results (or why it cannot run) and its wall seconds.
+type JobOutcome = (std::result::Result<Vec<EpisodeResult>, String>, f64);
+
+/// Runs every job, `--threads` of them at a time with one worker thread each (results do not
+/// depend on the thread count, and no worker idles at the end of a row while another row
+/// waits), printing a line as each finishes. Returns the outcomes in the jobs' order.
+fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
+    let workers = a.threads.clamp(1, jobs.len().max(1));
+    let per_job = Args {
+        threads: if workers > 1 { 1 } else { a.threads },
+        ..a.clone()
+    };
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<JobOutcome>>>> =
+        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(&(row, mode)) = jobs.get(k) else {
+                        break;
+                    };
+                    let outcome = run_job(&per_job, row, mode);
+                    let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+                    if let Ok((o, wall)) = &outcome {
+                        println!(
+                            "[{n}/{}] {} ({}): {} ({wall:.0} s)",
+                            jobs.len(),
+                            row.name,
+                            mode.name(),
+                            describe(o)
+                        );
+                    }
+                    *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(outcome);
+                }
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|s| {
+            s.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every job ran")
+        })
+        .collect()
+}
+
+/// One row in one mode: its results (or why it cannot run here) and its wall seconds.
+fn run_job(a: &Args, row: &Row, mode: PerceptionMode) -> Result<JobOutcome> {
+    let out = a.out.join(format!("runs/{}", row.run_name(mode)));
+    let t = Instant::now();
+    let outcome = match unavailable(row) {
+        Some(why) => Err(why),
+        None => Ok(run_row(a, row, mode, &out, None)?),
+    };
+    Ok((outcome, t.elapsed().as_secs_f64()))
+}
+
+/// A row's outcome in one line.
+fn describe(outcome: &std::result::Result<Vec<EpisodeResult>, String>) -> String {
+    match outcome {
+        Ok(r) => format!(
+            "SR {:.1}% on {} episodes",
+            100.0 * r.iter().filter(|e| e.metrics.success).count() as f64 / r.len().max(1) as f64,
+            r.len()
+        ),
+        Err(why) => format!("not available: {why}"),
+    }
+}
+
 /// Runs `row` in `mode` (resuming its directory) and returns its first `episodes` results.
 fn run_row(
     a: &Args,
@@ -160,38 +234,17 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .flat_map(|r| r.modes.iter().map(move |m| (*r, *m)))
         .collect();
+    let finished = run_jobs(&a, &jobs)?;
     let mut runs = Vec::new();
     let mut timing = serde_json::Map::new();
-    for (k, (row, mode)) in jobs.iter().enumerate() {
-        let run_dir = format!("runs/{}", row.run_name(*mode));
+    for (&(row, mode), (outcome, wall)) in jobs.iter().zip(finished) {
+        let run_dir = format!("runs/{}", row.run_name(mode));
         let out = a.out.join(&run_dir);
-        let command = eval_args(&a, row, *mode, &out, false, None)?.join(" ");
-        let t = Instant::now();
-        let outcome = match unavailable(row) {
-            Some(why) => Err(why),
-            None => Ok(run_row(&a, row, *mode, &out, None)?),
-        };
-        let wall = t.elapsed().as_secs_f64();
-        println!(
-            "[{}/{}] {} ({}): {} ({wall:.0} s)",
-            k + 1,
-            jobs.len(),
-            row.name,
-            mode.name(),
-            match &outcome {
-                Ok(r) => format!(
-                    "SR {:.1}% on {} episodes",
-                    100.0 * r.iter().filter(|e| e.metrics.success).count() as f64
-                        / r.len().max(1) as f64,
-                    r.len()
-                ),
-                Err(why) => format!("not available: {why}"),
-            }
-        );
+        let command = eval_args(&a, row, mode, &out, false, None)?.join(" ");
         timing.insert(run_dir.clone(), wall.into());
         runs.push(RowRun {
             row,
-            mode: *mode,
+            mode,
             run_dir,
             command,
             outcome,

@@ -1,11 +1,13 @@
 //! A stage-2 run in a directory, laid out like every training run (`config.toml`,
 //! `metrics.jsonl` with lambda's mean and spread per update, learning curves, `checkpoint/`,
-//! `model.safetensors`, here an `aprr-explore` file for `aprr eval --agent aprr`); `resume`
-//! continues from `checkpoint/`.
+//! `model.safetensors`, here an `aprr-explore` file for `aprr eval --agent aprr`), and
+//! `lambda_fd.png`, lambda against F and D over the last rollout; `resume` continues from
+//! `checkpoint/`.
 
 use crate::decision_checkpoint::{load_decision_checkpoint, save_decision_checkpoint};
 use crate::decision_trainer::DecisionTrainer;
 use crate::error::{TrainError, TrainResult, io_error};
+use crate::lambda_plot::write_lambda_plot;
 use crate::learning_curve::write_learning_curves;
 use crate::objectnav_envs::ObjectNavEnvs;
 use crate::train_checkpoint::whole_checkpoint_dir;
@@ -70,6 +72,12 @@ pub fn run_decision_training(
             let bytes = std::fs::read(&from).map_err(io_error(&from))?;
             aprr_run_dir::atomic_write(&out.join("model.safetensors"), &bytes)?;
             write_learning_curves(out, &options.name, &history)?;
+            let title = format!(
+                "{}: lambda over update {}'s rollout",
+                options.name,
+                trainer.updates()
+            );
+            write_lambda_plot(&out.join("lambda_fd.png"), &title, &trainer.lambda_points())?;
         }
     }
     bar.finish_and_clear();

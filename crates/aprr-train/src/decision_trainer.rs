@@ -455,6 +455,21 @@ impl DecisionTrainer {
         m.overrule_share = o.iter().filter(|&&x| x).count() as f32 / o.len().max(1) as f32;
     }
 
+    /// F and D at the agent's cell (the Decision Net's first two statistics) and lambda at every
+    /// step of the last rollout (empty without the statistics).
+    pub fn lambda_points(&self) -> Vec<crate::lambda_plot::LambdaPoint> {
+        if !self.config.decision.map_stats {
+            return Vec::new();
+        }
+        let at = self.config.net.hidden + 2 * 4;
+        self.roll
+            .inputs
+            .chunks(self.width)
+            .zip(&self.roll.lambdas)
+            .map(|(row, &l)| (row[at], row[at + 1], l))
+            .collect()
+    }
+
     /// The trainer's counters and states, for a checkpoint.
     pub(crate) fn trainer_state(&self) -> TrainerState {
         let (h, c) = self.state.to_vecs();

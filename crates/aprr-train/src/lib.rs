@@ -14,6 +14,7 @@ mod gae;
 mod grad_clip;
 mod imitation;
 mod label_source;
+mod lambda_plot;
 mod last_mile_envs;
 mod last_mile_reward;
 mod last_mile_task;
@@ -45,6 +46,7 @@ pub use gae::compute_gae;
 pub use grad_clip::{clip_global_norm, global_norm};
 pub use imitation::ImitationStats;
 pub use label_source::LabelSource;
+pub use lambda_plot::{LambdaPoint, write_lambda_plot};
 pub use last_mile_envs::{LastMileEnvs, StopStart};
 pub use last_mile_reward::{
     PerceptionScore, StopPlace, perception_score, step_reward, stop_succeeds,

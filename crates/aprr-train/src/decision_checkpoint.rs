@@ -6,27 +6,18 @@
 
 use crate::decision_trainer::DecisionTrainer;
 use crate::error::{TrainError, TrainResult, io_error};
-use crate::train_checkpoint::{scratch_dir, swap_into_place, whole_checkpoint_dir};
-use crate::train_config::TrainConfig;
-use crate::trainer::TrainerState;
+use crate::train_checkpoint::{
+    TrainerFile, read_trainer_file, scratch_dir, swap_into_place, whole_checkpoint_dir,
+};
 use crate::vec_env::VecEnv;
 use aprr_policy::burn::module::Module;
 use aprr_policy::burn::optim::AdamConfig;
 use aprr_policy::burn::store::{BurnpackStore, ModuleSnapshot};
 use aprr_policy::{AprrMeta, AprrNet, CheckpointMeta, DecisionNet, save_aprr_checkpoint};
-use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Version of stage 2's checkpoint layout.
 pub const DECISION_CHECKPOINT_VERSION: u32 = 1;
-
-#[derive(Serialize, Deserialize)]
-struct DecisionFile {
-    format_version: u32,
-    config: TrainConfig,
-    state: TrainerState,
-    envs: serde_json::Value,
-}
 
 /// Writes `t`'s checkpoint to `dir` (replacing the one there).
 pub fn save_decision_checkpoint(t: &DecisionTrainer, dir: &Path) -> TrainResult<()> {
@@ -53,7 +44,7 @@ pub fn save_decision_checkpoint(t: &DecisionTrainer, dir: &Path) -> TrainResult<
         decision: t.config.decision.clone(),
     };
     save_aprr_checkpoint(&tmp.join("model.safetensors"), &net, &meta)?;
-    let file = DecisionFile {
+    let file = TrainerFile {
         format_version: DECISION_CHECKPOINT_VERSION,
         config: t.config.clone(),
         state: t.trainer_state(),
@@ -73,34 +64,7 @@ pub fn load_decision_checkpoint(t: &mut DecisionTrainer, dir: &Path) -> TrainRes
         path: dir.display().to_string(),
         message,
     };
-    let path = dir.join("trainer.json");
-    let bytes = std::fs::read(&path).map_err(|e| bad(format!("trainer.json: {e}")))?;
-    let file: DecisionFile =
-        serde_json::from_slice(&bytes).map_err(|e| bad(format!("trainer.json: {e}")))?;
-    if file.format_version != DECISION_CHECKPOINT_VERSION {
-        return Err(bad(format!(
-            "format_version is {}, expected {DECISION_CHECKPOINT_VERSION}",
-            file.format_version
-        )));
-    }
-    let comparable = |c: &TrainConfig| TrainConfig {
-        total_env_steps: 0,
-        checkpoint_every: 1,
-        ..c.clone()
-    };
-    if comparable(&file.config) != comparable(&t.config) {
-        return Err(bad(
-            "the checkpoint was trained with another config (only total_env_steps and \
-             checkpoint_every may change on resume)"
-                .into(),
-        ));
-    }
-    let word_pos: u128 = file
-        .state
-        .rng
-        .2
-        .parse()
-        .map_err(|_| bad("bad rng word position".into()))?;
+    let (file, word_pos) = read_trainer_file(dir, &t.config, DECISION_CHECKPOINT_VERSION)?;
     let c = &file.config;
     let mut decision = DecisionNet::new(&c.decision, c.net.hidden, &t.device);
     let mut store = BurnpackStore::from_file(dir.join("decision.bpk")).validate(true);

@@ -6,13 +6,14 @@
 
 use crate::decision_checkpoint::{load_decision_checkpoint, save_decision_checkpoint};
 use crate::decision_trainer::DecisionTrainer;
-use crate::error::{TrainError, TrainResult, io_error};
+use crate::error::{TrainResult, io_error};
 use crate::lambda_plot::write_lambda_plot;
 use crate::learning_curve::write_learning_curves;
 use crate::objectnav_envs::ObjectNavEnvs;
-use crate::train_checkpoint::whole_checkpoint_dir;
 use crate::train_config::TrainConfig;
-use crate::train_run::{RunOptions, append_metric, progress_bar, read_metrics, write_metrics};
+use crate::train_run::{
+    RunOptions, append_metric, open_run_dir, progress_bar, read_metrics, write_metrics,
+};
 use crate::update_metrics::UpdateMetrics;
 
 /// Trains stage 2 to `config.total_env_steps`, checkpointing every `checkpoint_every` updates
@@ -23,20 +24,13 @@ pub fn run_decision_training(
     options: &RunOptions,
 ) -> TrainResult<Vec<UpdateMetrics>> {
     let out = &options.out;
-    std::fs::create_dir_all(out).map_err(io_error(out))?;
-    let _lock = aprr_run_dir::RunLock::acquire(out)?;
+    let _lock = open_run_dir(options)?;
     let mut trainer = DecisionTrainer::new(config.clone(), envs)?;
     let metrics_path = out.join("metrics.jsonl");
     let mut history = Vec::new();
     if options.resume {
         load_decision_checkpoint(&mut trainer, &out.join("checkpoint"))?;
         history = read_metrics(&metrics_path, trainer.updates())?;
-    } else if whole_checkpoint_dir(&out.join("checkpoint")).exists() {
-        return Err(TrainError::Config {
-            field: out.display().to_string(),
-            message: "holds a run already: pass --resume to continue it or choose another --out"
-                .into(),
-        });
     }
     aprr_run_dir::atomic_write(&out.join("config.toml"), config.to_toml()?.as_bytes())?;
     write_metrics(&metrics_path, &history)?;

@@ -472,49 +472,25 @@ impl DecisionTrainer {
 
     /// The trainer's counters and states, for a checkpoint.
     pub(crate) fn trainer_state(&self) -> TrainerState {
-        let (h, c) = self.state.to_vecs();
-        TrainerState {
-            updates: self.updates,
-            env_steps: self.env_steps,
-            episodes: self.episodes,
-            wall_s: self.wall_s,
-            rng: (
-                self.rng.get_seed(),
-                self.rng.get_stream(),
-                self.rng.get_word_pos().to_string(),
-            ),
-            h,
-            c,
-            keep: self.keep.clone(),
-            window: self
-                .window
-                .iter()
-                .map(|e| (e.episode_return, e.success, e.steps))
-                .collect(),
-        }
+        let counters = [self.updates, self.env_steps, self.episodes];
+        TrainerState::capture(
+            counters,
+            self.wall_s,
+            &self.rng,
+            &self.state,
+            &self.keep,
+            &self.window,
+        )
     }
 
     /// Restores what [`trainer_state`](Self::trainer_state) saved (`word_pos`: the RNG's).
     pub(crate) fn restore_state(&mut self, s: TrainerState, word_pos: u128) {
-        self.updates = s.updates;
-        self.env_steps = s.env_steps;
-        self.episodes = s.episodes;
+        [self.updates, self.env_steps, self.episodes] = [s.updates, s.env_steps, s.episodes];
         self.wall_s = s.wall_s;
-        let (seed, stream, _) = s.rng;
-        self.rng = ChaCha8Rng::from_seed(seed);
-        self.rng.set_stream(stream);
-        self.rng.set_word_pos(word_pos);
-        self.state = PolicyState::from_vecs(&s.h, &s.c, self.config.net.hidden, &Device::flex());
+        self.rng = s.rng_at(word_pos);
+        self.state = s.policy_state(self.config.net.hidden);
+        self.window = s.episode_window();
         self.keep = s.keep;
-        self.window = s
-            .window
-            .into_iter()
-            .map(|(episode_return, success, steps)| EpisodeStats {
-                episode_return,
-                success,
-                steps,
-            })
-            .collect();
     }
 }
 

@@ -11,6 +11,9 @@ use std::path::Path;
 /// One step: `ln(1 + F) / 5` and D's share at the agent's cell, and lambda.
 pub type LambdaPoint = (f32, f32, f32);
 
+/// A panel's x axis: its label and the coordinate it reads.
+type Axis = (&'static str, fn(&LambdaPoint) -> f32);
+
 struct LambdaFigure<'a> {
     title: &'a str,
     points: &'a [LambdaPoint],
@@ -26,7 +29,7 @@ impl Figure for LambdaFigure<'_> {
         root.fill(&WHITE).map_err(e)?;
         let root = root.titled(self.title, (FONT, 20)).map_err(e)?;
         let panels = root.split_evenly((1, 2));
-        let axes: [(&str, fn(&LambdaPoint) -> f32); 2] = [
+        let axes: [Axis; 2] = [
             ("F at the agent's cell: ln(1 + visits) / 5", |p| p.0),
             ("D at the agent's cell: share of its window visited", |p| {
                 p.1

@@ -16,12 +16,13 @@ use std::path::Path;
 /// Version of the training checkpoint layout.
 pub const TRAIN_CHECKPOINT_VERSION: u32 = 1;
 
+/// `trainer.json`: what a checkpoint holds besides the networks and the optimizer.
 #[derive(Serialize, Deserialize)]
-struct TrainerFile {
-    format_version: u32,
-    config: TrainConfig,
-    state: TrainerState,
-    envs: serde_json::Value,
+pub(crate) struct TrainerFile {
+    pub(crate) format_version: u32,
+    pub(crate) config: TrainConfig,
+    pub(crate) state: TrainerState,
+    pub(crate) envs: serde_json::Value,
 }
 
 /// Writes `trainer`'s checkpoint to `dir` (replacing the one there).
@@ -83,6 +84,48 @@ pub(crate) fn swap_into_place(tmp: &Path, dir: &Path) -> TrainResult<()> {
     Ok(())
 }
 
+/// Reads `dir/trainer.json` of layout `version`, checks that it was trained with `config` (the
+/// step budget and checkpoint interval aside), and returns it with its RNG word position.
+pub(crate) fn read_trainer_file(
+    dir: &Path,
+    config: &TrainConfig,
+    version: u32,
+) -> TrainResult<(TrainerFile, u128)> {
+    let bad = |message: String| TrainError::Resume {
+        path: dir.display().to_string(),
+        message,
+    };
+    let path = dir.join("trainer.json");
+    let bytes = std::fs::read(&path).map_err(|e| bad(format!("trainer.json: {e}")))?;
+    let file: TrainerFile =
+        serde_json::from_slice(&bytes).map_err(|e| bad(format!("trainer.json: {e}")))?;
+    if file.format_version != version {
+        return Err(bad(format!(
+            "format_version is {}, expected {version}",
+            file.format_version
+        )));
+    }
+    let comparable = |c: &TrainConfig| TrainConfig {
+        total_env_steps: 0,
+        checkpoint_every: 1,
+        ..c.clone()
+    };
+    if comparable(&file.config) != comparable(config) {
+        return Err(bad(
+            "the checkpoint was trained with another config (only total_env_steps and \
+             checkpoint_every may change on resume)"
+                .into(),
+        ));
+    }
+    let word_pos: u128 = file
+        .state
+        .rng
+        .2
+        .parse()
+        .map_err(|_| bad("bad rng word position".into()))?;
+    Ok((file, word_pos))
+}
+
 /// The checkpoint directory to load: `dir`, or `dir.old` when a crash between the two renames of
 /// [`save_train_checkpoint`] left only that one whole.
 pub fn whole_checkpoint_dir(dir: &Path) -> std::path::PathBuf {
@@ -101,32 +144,7 @@ pub fn load_train_checkpoint<E: VecEnv>(trainer: &mut Trainer<E>, dir: &Path) ->
         path: dir.display().to_string(),
         message,
     };
-    let path = dir.join("trainer.json");
-    let bytes = std::fs::read(&path).map_err(|e| bad(format!("trainer.json: {e}")))?;
-    let file: TrainerFile =
-        serde_json::from_slice(&bytes).map_err(|e| bad(format!("trainer.json: {e}")))?;
-    if file.format_version != TRAIN_CHECKPOINT_VERSION {
-        return Err(bad(format!(
-            "format_version is {}, expected {TRAIN_CHECKPOINT_VERSION}",
-            file.format_version
-        )));
-    }
-    let comparable = |c: &TrainConfig| TrainConfig {
-        total_env_steps: 0,
-        checkpoint_every: 1,
-        ..c.clone()
-    };
-    if comparable(&file.config) != comparable(trainer.config()) {
-        return Err(bad(
-            "the checkpoint was trained with another config (only total_env_steps and checkpoint_every may change on resume)".into(),
-        ));
-    }
-    let word_pos: u128 = file
-        .state
-        .rng
-        .2
-        .parse()
-        .map_err(|_| bad("bad rng word position".into()))?;
+    let (file, word_pos) = read_trainer_file(dir, trainer.config(), TRAIN_CHECKPOINT_VERSION)?;
     let mut model = ActorCritic::new(&file.config.net, trainer.device());
     let mut store = BurnpackStore::from_file(dir.join("model.bpk")).validate(true);
     model

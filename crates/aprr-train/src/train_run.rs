@@ -35,20 +35,13 @@ pub fn run_training<E: VecEnv>(
     options: &RunOptions,
 ) -> TrainResult<Vec<UpdateMetrics>> {
     let out = &options.out;
-    std::fs::create_dir_all(out).map_err(io_error(out))?;
-    let _lock = aprr_run_dir::RunLock::acquire(out)?;
+    let _lock = open_run_dir(options)?;
     let mut trainer = Trainer::new(config.clone(), envs)?;
     let metrics_path = out.join("metrics.jsonl");
     let mut history = Vec::new();
     if options.resume {
         load_train_checkpoint(&mut trainer, &out.join("checkpoint"))?;
         history = read_metrics(&metrics_path, trainer.updates())?;
-    } else if whole_checkpoint_dir(&out.join("checkpoint")).exists() {
-        return Err(TrainError::Config {
-            field: out.display().to_string(),
-            message: "holds a run already: pass --resume to continue it or choose another --out"
-                .into(),
-        });
     }
     let text = config.to_toml()?;
     aprr_run_dir::atomic_write(&out.join("config.toml"), text.as_bytes())?;
@@ -97,6 +90,22 @@ pub fn run_training<E: VecEnv>(
         write_learning_curves(out, &options.name, &history)?;
     }
     Ok(history)
+}
+
+/// Creates the run directory, takes its lock (held while the returned guard lives) and, for a
+/// fresh run, refuses a directory that holds a checkpoint already.
+pub(crate) fn open_run_dir(options: &RunOptions) -> TrainResult<aprr_run_dir::RunLock> {
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let lock = aprr_run_dir::RunLock::acquire(out)?;
+    if !options.resume && whole_checkpoint_dir(&out.join("checkpoint")).exists() {
+        return Err(TrainError::Config {
+            field: out.display().to_string(),
+            message: "holds a run already: pass --resume to continue it or choose another --out"
+                .into(),
+        });
+    }
+    Ok(lock)
 }
 
 fn checkpoint<E: VecEnv>(

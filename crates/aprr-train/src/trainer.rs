@@ -52,6 +52,65 @@ pub struct TrainerState {
     pub window: Vec<(f32, bool, u32)>,
 }
 
+impl TrainerState {
+    /// The state of a run with `[updates, env_steps, episodes]`, `wall_s`, its sampling stream,
+    /// its LSTM states, keeps and episode window.
+    pub(crate) fn capture(
+        [updates, env_steps, episodes]: [u64; 3],
+        wall_s: f64,
+        rng: &ChaCha8Rng,
+        state: &PolicyState,
+        keep: &[f32],
+        window: &VecDeque<EpisodeStats>,
+    ) -> Self {
+        let (h, c) = state.to_vecs();
+        Self {
+            updates,
+            env_steps,
+            episodes,
+            wall_s,
+            rng: (
+                rng.get_seed(),
+                rng.get_stream(),
+                rng.get_word_pos().to_string(),
+            ),
+            h,
+            c,
+            keep: keep.to_vec(),
+            window: window
+                .iter()
+                .map(|e| (e.episode_return, e.success, e.steps))
+                .collect(),
+        }
+    }
+
+    /// The sampling stream, at `word_pos` (parsed from `rng.2` by the loader).
+    pub(crate) fn rng_at(&self, word_pos: u128) -> ChaCha8Rng {
+        let (seed, stream, _) = self.rng;
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(stream);
+        rng.set_word_pos(word_pos);
+        rng
+    }
+
+    /// The LSTM states, of width `hidden`.
+    pub(crate) fn policy_state(&self, hidden: usize) -> PolicyState {
+        PolicyState::from_vecs(&self.h, &self.c, hidden, &Device::flex())
+    }
+
+    /// The window of the last episodes' statistics.
+    pub(crate) fn episode_window(&self) -> VecDeque<EpisodeStats> {
+        self.window
+            .iter()
+            .map(|&(episode_return, success, steps)| EpisodeStats {
+                episode_return,
+                success,
+                steps,
+            })
+            .collect()
+    }
+}
+
 /// Training on a [`VecEnv`]: the phases of `config` in turn (see [`Trainer::phase`]).
 pub struct Trainer<E: VecEnv> {
     pub(crate) config: TrainConfig,
@@ -395,26 +454,15 @@ fn check_finite(m: &UpdateMetrics, update: u64) -> TrainResult<()> {
 /// Access for checkpointing (in `train_checkpoint.rs`).
 impl<E: VecEnv> Trainer<E> {
     pub(crate) fn parts(&self) -> (&ActorCritic, &ModuleOptimizer, TrainerState, &E) {
-        let (h, c) = self.state.to_vecs();
-        let state = TrainerState {
-            updates: self.updates,
-            env_steps: self.env_steps,
-            episodes: self.episodes,
-            wall_s: self.wall_s,
-            rng: (
-                self.rng.get_seed(),
-                self.rng.get_stream(),
-                self.rng.get_word_pos().to_string(),
-            ),
-            h,
-            c,
-            keep: self.keep.clone(),
-            window: self
-                .window
-                .iter()
-                .map(|e| (e.episode_return, e.success, e.steps))
-                .collect(),
-        };
+        let counters = [self.updates, self.env_steps, self.episodes];
+        let state = TrainerState::capture(
+            counters,
+            self.wall_s,
+            &self.rng,
+            &self.state,
+            &self.keep,
+            &self.window,
+        );
         (&self.model, &self.optimizer, state, &self.envs)
     }
 
@@ -427,26 +475,13 @@ impl<E: VecEnv> Trainer<E> {
     ) {
         self.model = model;
         self.optimizer = optimizer;
-        self.updates = state.updates;
-        self.env_steps = state.env_steps;
-        self.episodes = state.episodes;
+        [self.updates, self.env_steps, self.episodes] =
+            [state.updates, state.env_steps, state.episodes];
         self.wall_s = state.wall_s;
-        let (seed, stream, _) = state.rng;
-        self.rng = ChaCha8Rng::from_seed(seed);
-        self.rng.set_stream(stream);
-        self.rng.set_word_pos(word_pos);
-        let hidden = self.config.net.hidden;
-        self.state = PolicyState::from_vecs(&state.h, &state.c, hidden, &Device::flex());
+        self.rng = state.rng_at(word_pos);
+        self.state = state.policy_state(self.config.net.hidden);
+        self.window = state.episode_window();
         self.keep = state.keep;
-        self.window = state
-            .window
-            .into_iter()
-            .map(|(episode_return, success, steps)| EpisodeStats {
-                episode_return,
-                success,
-                steps,
-            })
-            .collect();
     }
 
     pub(crate) fn envs_mut(&mut self) -> &mut E {

@@ -15,7 +15,7 @@ use crate::objectnav_envs::ObjectNavEnvs;
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
 use crate::rollout::{explained_variance, gather};
 use crate::train_config::TrainConfig;
-use crate::trainer::{STATS_WINDOW, TrainerState};
+use crate::trainer::{EpisodeEnds, TrainerState, record_infos, window_means};
 use crate::update_metrics::UpdateMetrics;
 use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
 use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -314,29 +314,19 @@ impl DecisionTrainer {
 
     /// Stores one step's rewards and episode ends.
     fn record_step(&mut self) {
-        for (i, info) in self.infos.iter().enumerate() {
-            self.roll.rewards.push(info.reward);
-            self.roll.dones.push(if info.done { 1.0 } else { 0.0 });
-            self.keep[i] = if info.done { 0.0 } else { 1.0 };
-            if let Some(e) = info.episode {
-                self.episodes += 1;
-                self.window.push_back(e);
-                if self.window.len() > STATS_WINDOW {
-                    self.window.pop_front();
-                }
-            }
-        }
+        let r = &mut self.roll;
+        let ends = EpisodeEnds {
+            keep: &mut self.keep,
+            window: &mut self.window,
+            episodes: &mut self.episodes,
+        };
+        record_infos(&self.infos, &mut r.rewards, &mut r.dones, ends);
     }
 
     /// PPO epochs on shuffled minibatches of the rollout's samples.
     fn learn(&mut self, advantages: &[f32], returns: &[f32], m: &mut UpdateMetrics) {
         let (p, o) = (self.config.ppo.clone(), self.config.optimizer.clone());
-        let c = LossCoefficients {
-            clip: p.clip,
-            value: p.value_coef,
-            entropy: p.entropy_coef,
-            clip_value: p.clip_value_loss,
-        };
+        let c = LossCoefficients::of(&p);
         let total = self.roll.actions.len();
         let per = (total / o.minibatches).max(1);
         let mut order: Vec<usize> = (0..total).collect();
@@ -431,7 +421,6 @@ impl DecisionTrainer {
         inference_s: f64,
         env_wall_s: f64,
     ) {
-        let w = self.window.len().max(1) as f32;
         let after = self.envs.timings();
         let l = &self.roll.lambdas;
         let mean = l.iter().sum::<f32>() / l.len().max(1) as f32;
@@ -441,9 +430,7 @@ impl DecisionTrainer {
         m.wall_s = self.wall_s;
         m.steps_per_s = self.config.batch_steps() as f64 / elapsed;
         m.episodes = self.episodes;
-        m.mean_return = self.window.iter().map(|e| e.episode_return).sum::<f32>() / w;
-        m.success_rate = self.window.iter().filter(|e| e.success).count() as f32 / w;
-        m.mean_episode_steps = self.window.iter().map(|e| e.steps as f32).sum::<f32>() / w;
+        window_means(&self.window, m);
         m.explained_variance = explained_variance(&self.roll.values, returns);
         m.sim_s = after.sim_s - before.sim_s;
         m.perception_s = after.perception_s - before.perception_s;

@@ -75,12 +75,7 @@ impl<E: VecEnv> TrainingPhase<E> for Ppo {
         m: &mut UpdateMetrics,
     ) {
         let (p, normalize) = (&t.config.ppo, t.config.ppo.normalize_advantages);
-        let coefficients = LossCoefficients {
-            clip: p.clip,
-            value: p.value_coef,
-            entropy: p.entropy_coef,
-            clip_value: p.clip_value_loss,
-        };
+        let coefficients = LossCoefficients::of(p);
         let target_kl = p.target_kl;
         let means = t.epochs_until(
             |t, envs| {

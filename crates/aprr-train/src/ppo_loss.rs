@@ -19,6 +19,18 @@ pub struct LossCoefficients {
     pub clip_value: bool,
 }
 
+impl LossCoefficients {
+    /// The coefficients of a run's `[ppo]` section.
+    pub fn of(p: &crate::train_config::PpoConfig) -> Self {
+        Self {
+            clip: p.clip,
+            value: p.value_coef,
+            entropy: p.entropy_coef,
+            clip_value: p.clip_value_loss,
+        }
+    }
+}
+
 /// What the learner stored for a minibatch of `b` samples.
 #[derive(Clone, Copy, Debug)]
 pub struct LossTargets<'a> {

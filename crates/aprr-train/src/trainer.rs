@@ -235,15 +235,12 @@ impl<E: VecEnv> Trainer<E> {
         let elapsed = t0.elapsed().as_secs_f64();
         self.wall_s += elapsed;
         let env_after = self.envs.timings();
-        let w = self.window.len().max(1) as f32;
         m.update = self.updates;
         m.env_steps = self.env_steps;
         m.wall_s = self.wall_s;
         m.steps_per_s = self.config.batch_steps() as f64 / elapsed;
         m.episodes = self.episodes;
-        m.mean_return = self.window.iter().map(|e| e.episode_return).sum::<f32>() / w;
-        m.success_rate = self.window.iter().filter(|e| e.success).count() as f32 / w;
-        m.mean_episode_steps = self.window.iter().map(|e| e.steps as f32).sum::<f32>() / w;
+        window_means(&self.window, &mut m);
         m.explained_variance = explained_variance(&self.rollout.values, &returns);
         m.sim_s = env_after.sim_s - env_before.sim_s;
         m.perception_s = env_after.perception_s - env_before.perception_s;
@@ -311,18 +308,13 @@ impl<E: VecEnv> Trainer<E> {
 
     /// Stores one step's rewards and episode ends; episode ends zero the next state.
     fn record_step(&mut self) {
-        for (i, info) in self.infos.iter().enumerate() {
-            self.rollout.rewards.push(info.reward);
-            self.rollout.dones.push(if info.done { 1.0 } else { 0.0 });
-            self.keep[i] = if info.done { 0.0 } else { 1.0 };
-            if let Some(e) = info.episode {
-                self.episodes += 1;
-                self.window.push_back(e);
-                if self.window.len() > STATS_WINDOW {
-                    self.window.pop_front();
-                }
-            }
-        }
+        let r = &mut self.rollout;
+        let ends = EpisodeEnds {
+            keep: &mut self.keep,
+            window: &mut self.window,
+            episodes: &mut self.episodes,
+        };
+        record_infos(&self.infos, &mut r.rewards, &mut r.dones, ends);
     }
 
     /// GAE over the rollout, bootstrapped from the value of the observation after it.
@@ -428,6 +420,44 @@ impl<E: VecEnv> Trainer<E> {
         self.model = self.optimizer.step(o.lr, self.model.clone(), grads);
         norm
     }
+}
+
+/// What a step's episode ends update besides the rollout: the LSTM keeps, the window of the
+/// last episodes and the episode count.
+pub(crate) struct EpisodeEnds<'a> {
+    pub(crate) keep: &'a mut [f32],
+    pub(crate) window: &'a mut VecDeque<EpisodeStats>,
+    pub(crate) episodes: &'a mut u64,
+}
+
+/// Stores one step's rewards and episode ends (`dones`); an ended episode zeroes its
+/// environment's keep and joins the window of the last [`STATS_WINDOW`] episodes.
+pub(crate) fn record_infos(
+    infos: &[StepInfo],
+    rewards: &mut Vec<f32>,
+    dones: &mut Vec<f32>,
+    ends: EpisodeEnds<'_>,
+) {
+    for (i, info) in infos.iter().enumerate() {
+        rewards.push(info.reward);
+        dones.push(if info.done { 1.0 } else { 0.0 });
+        ends.keep[i] = if info.done { 0.0 } else { 1.0 };
+        if let Some(e) = info.episode {
+            *ends.episodes += 1;
+            ends.window.push_back(e);
+            if ends.window.len() > STATS_WINDOW {
+                ends.window.pop_front();
+            }
+        }
+    }
+}
+
+/// The window's mean return, success rate and episode length into `m`.
+pub(crate) fn window_means(window: &VecDeque<EpisodeStats>, m: &mut UpdateMetrics) {
+    let w = window.len().max(1) as f32;
+    m.mean_return = window.iter().map(|e| e.episode_return).sum::<f32>() / w;
+    m.success_rate = window.iter().filter(|e| e.success).count() as f32 / w;
+    m.mean_episode_steps = window.iter().map(|e| e.steps as f32).sum::<f32>() / w;
 }
 
 /// Fails on the first loss or gradient statistic of `m` that is not finite (update `update`).

@@ -15,7 +15,7 @@ use crate::objectnav_envs::ObjectNavEnvs;
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
 use crate::rollout::{explained_variance, gather};
 use crate::train_config::TrainConfig;
-use crate::trainer::{EpisodeEnds, TrainerState, record_infos, window_means};
+use crate::trainer::{EpisodeEnds, TrainerState, check_finite, record_infos, window_means};
 use crate::update_metrics::UpdateMetrics;
 use crate::vec_env::{EpisodeStats, StepInfo, VecEnv};
 use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -215,6 +215,7 @@ impl DecisionTrainer {
             ..UpdateMetrics::default()
         };
         self.learn(&advantages, &returns, &mut m);
+        check_finite(&m, self.updates + 1)?;
         m.learning_s = t_learn.elapsed().as_secs_f64();
         self.updates += 1;
         self.env_steps += self.config.batch_steps();

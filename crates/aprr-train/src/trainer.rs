@@ -461,7 +461,7 @@ pub(crate) fn window_means(window: &VecDeque<EpisodeStats>, m: &mut UpdateMetric
 }
 
 /// Fails on the first loss or gradient statistic of `m` that is not finite (update `update`).
-fn check_finite(m: &UpdateMetrics, update: u64) -> TrainResult<()> {
+pub(crate) fn check_finite(m: &UpdateMetrics, update: u64) -> TrainResult<()> {
     let fields = [
         ("the policy loss", m.policy_loss),
         ("the value loss", m.value_loss),

@@ -7,13 +7,12 @@
 
 use crate::aprr_checkpoint::{APRR_FORMAT, AprrNet, load_aprr_checkpoint};
 use crate::checkpoint::checkpoint_format;
-use crate::decision_net::{DecisionConfig, DecisionNet, decision_input};
+use crate::decision_net::{DecisionConfig, DecisionNet, append_decision_input};
 use crate::error::{PolicyError, PolicyResult};
 use crate::mixture::{gated_distribution, mix, rule_distribution};
 use crate::net_config::ACTIONS;
 use crate::policy::Policy;
 use crate::rl_agent::{ActionSelection, RlAgent, choose};
-use crate::visit_stats::visit_stats_into;
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::SemanticMap;
 use aprr_types::{Action, Goal};
@@ -179,14 +178,11 @@ impl AprrAgent {
             (LambdaMode::Learned, Some(d)) => d,
             (LambdaMode::Learned, None) => return 0.0, // refused at construction
         };
-        self.stats.clear();
-        if d.config.map_stats {
-            visit_stats_into(self.rule.map(), &d.config.windows, &mut self.stats);
-        }
-        let progress = self.steps as f32 / d.config.progress_steps as f32;
         self.inputs.clear();
         let h = self.explorer.hidden();
-        decision_input(&h, a_rl, a_rule, &self.stats, progress, &mut self.inputs);
+        let (map, steps) = (self.rule.map(), self.steps as usize);
+        let (stats, inputs) = (&mut self.stats, &mut self.inputs);
+        append_decision_input(&d.config, &h, a_rl, a_rule, map, steps, stats, inputs);
         let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
         crate::to_vec(sigmoid(out.lambda_logits))[0]
     }
@@ -209,7 +205,9 @@ impl Agent for AprrAgent {
         let w = self
             .decision
             .as_ref()
-            .map_or(0.8, |d| d.config.rule_one_hot);
+            .map_or(DecisionConfig::default().rule_one_hot, |d| {
+                d.config.rule_one_hot
+            });
         let a_rule = rule_distribution(ruled, &own, w);
         self.explorer.act(percept);
         let actor = self

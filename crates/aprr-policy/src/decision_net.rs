@@ -123,6 +123,28 @@ pub fn decision_input(
     out.push(progress.clamp(0.0, 1.0));
 }
 
+/// Appends one step's inputs under `config` to `out`, as both the agent and stage 2's trainer
+/// build them: h, A_rl, A_rule, F and D of the Rule Model's `map` around the agent (when
+/// `config.map_stats`; `scratch` holds them), and the progress after `steps` steps.
+#[allow(clippy::too_many_arguments)]
+pub fn append_decision_input(
+    config: &DecisionConfig,
+    h: &[f32],
+    a_rl: &[f32; ACTIONS],
+    a_rule: &[f32; ACTIONS],
+    map: &aprr_map::SemanticMap,
+    steps: usize,
+    scratch: &mut Vec<f32>,
+    out: &mut Vec<f32>,
+) {
+    scratch.clear();
+    if config.map_stats {
+        crate::visit_stats::visit_stats_into(map, &config.windows, scratch);
+    }
+    let progress = steps as f32 / config.progress_steps as f32;
+    decision_input(h, a_rl, a_rule, scratch, progress, out);
+}
+
 /// What one pass gives for `b` inputs.
 #[derive(Clone, Debug)]
 pub struct DecisionOutput {

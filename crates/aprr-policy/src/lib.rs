@@ -31,7 +31,9 @@ pub use checkpoint::{
     CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointMeta, checkpoint_format, load_checkpoint,
     load_trunk_weights, read_meta, save_checkpoint,
 };
-pub use decision_net::{DecisionConfig, DecisionNet, DecisionOutput, decision_input};
+pub use decision_net::{
+    DecisionConfig, DecisionNet, DecisionOutput, append_decision_input, decision_input,
+};
 pub use error::{PolicyError, PolicyResult};
 pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, encode_fields};
 pub use mixture::{MIN_PROB, gated_distribution, mix, mixture_log_probs, rule_distribution};

@@ -23,8 +23,8 @@ use aprr_policy::burn::prelude::*;
 use aprr_policy::burn::tensor::activation::sigmoid;
 use aprr_policy::{
     ActionSelection, ActorCritic, CheckpointMeta, DecisionNet, MIN_PROB, ObsBatch, Policy,
-    PolicyState, PolicyStep, choose, decision_input, float_tensor, gated_distribution,
-    load_checkpoint, mix, mixture_log_probs, rule_distribution, to_vec, visit_stats_into,
+    PolicyState, PolicyStep, append_decision_input, choose, float_tensor, gated_distribution,
+    load_checkpoint, mix, mixture_log_probs, rule_distribution, to_vec,
 };
 use aprr_types::Action;
 use rand::SeedableRng;
@@ -283,13 +283,10 @@ impl DecisionTrainer {
                 message: "stage 2 needs the environments' Rule Model".into(),
             })?;
             let a_rule = rule_distribution(ruled, &own, d.rule_one_hot);
-            stats.clear();
-            if d.map_stats {
-                visit_stats_into(map, &d.windows, &mut stats);
-            }
-            let progress = self.envs.episode_steps(i) as f32 / d.progress_steps as f32;
             let hi = &h[i * hidden..(i + 1) * hidden];
-            decision_input(hi, &a_rl, &a_rule, &stats, progress, &mut parts.inputs);
+            let steps = self.envs.episode_steps(i);
+            let inputs = &mut parts.inputs;
+            append_decision_input(d, hi, &a_rl, &a_rule, map, steps, &mut stats, inputs);
             parts.a_rl.push(a_rl);
             parts.a_rule.push(a_rule);
             parts.ruled.push(ruled);
@@ -485,7 +482,7 @@ impl DecisionTrainer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aprr_policy::DecisionConfig;
+    use aprr_policy::{DecisionConfig, decision_input};
     use rand::Rng;
 
     /// The recipe on a small task: two kinds of state; in one the policy's A_rl is right and the

@@ -62,6 +62,12 @@ pub trait Agent: Send {
     fn stop_reason(&self) -> Option<&'static str> {
         None
     }
+
+    /// An error the agent met in its last `act` (an agent written in another language, whose
+    /// call can fail), taken: the evaluator ends the episode with it instead of recording it.
+    fn take_failure(&mut self) -> Option<String> {
+        None
+    }
 }
 
 /// The non-learned agents by name.

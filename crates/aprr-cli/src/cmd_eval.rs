@@ -255,6 +255,7 @@ pub fn prepare(a: Args) -> Result<Prepared> {
             (None, _) => PathBuf::from("models/polo_prior.json"),
         },
         name: a.name,
+        external: None,
     };
     Ok(Prepared {
         config,

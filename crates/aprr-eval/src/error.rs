@@ -17,6 +17,14 @@ pub enum EvalError {
     /// A bad request (unknown agent, zero episodes, ...).
     #[error("{0}")]
     Invalid(String),
+    /// The agent failed while acting (an external agent's error, e.g. a Python exception).
+    #[error("the agent failed in episode {episode}: {message}")]
+    Agent {
+        /// The episode id.
+        episode: u32,
+        /// The agent's message.
+        message: String,
+    },
     /// File-system failure.
     #[error("{path}: {message}")]
     Io {

@@ -92,12 +92,68 @@ pub struct EvalConfig {
     /// The method's name in summaries and tables (`None`: from the agent and the last mile,
     /// e.g. `Rule* + L-M`; a Rule* config such as UniTeam's names itself).
     pub name: Option<String>,
+    /// An agent from outside the built-in ones (a Python agent): when set it replaces `agent`.
+    pub external: Option<ExternalAgent>,
+}
+
+/// An agent the caller builds (one per worker thread), named in the run manifest as
+/// `external:NAME`.
+#[derive(Clone)]
+pub struct ExternalAgent {
+    /// Its name (a Python agent's class name).
+    pub name: String,
+    /// Builds one.
+    pub make: std::sync::Arc<dyn Fn() -> EvalResult<Box<dyn Agent>> + Send + Sync>,
+}
+
+impl EvalConfig {
+    /// `agent` with the perception mode and every other setting at `aprr eval`'s defaults
+    /// (shipped checkpoints under `models/`, one thread, no pictures, no last mile), into `out`.
+    pub fn defaults(agent: AgentKind, perception: PerceptionConfig, out: PathBuf) -> Self {
+        Self {
+            agent,
+            rule: RuleConfig::default(),
+            checkpoint: PathBuf::from(match agent {
+                AgentKind::Aprr => "models/aprr_explore.safetensors",
+                _ => "models/rl_star.safetensors",
+            }),
+            rl_actions: ActionSelection::Auto,
+            perception,
+            sim: SimConfig::default(),
+            threads: 1,
+            out,
+            viz: 0,
+            progress: false,
+            episode_source: String::new(),
+            binary: String::new(),
+            force_new: false,
+            last_mile: LastMileKind::None,
+            last_mile_config: LastMileConfig::default(),
+            greedy: GreedyConfig::default(),
+            last_mile_checkpoint: PathBuf::from("models/last_mile.safetensors"),
+            last_mile_actions: ActionSelection::Auto,
+            polo_prior: PathBuf::from("models/polo_prior.json"),
+            lambda: LambdaMode::Learned,
+            name: None,
+            external: None,
+        }
+    }
+}
+
+impl std::fmt::Debug for ExternalAgent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ExternalAgent({})", self.name)
+    }
 }
 
 /// The method's display name (as in the paper's tables: `Rule*`, `Rule* + L-M`; ours
 /// `Rule* + greedy L-M`).
 fn agent_name(config: &EvalConfig) -> String {
-    if let Some(name) = &config.name {
+    if let Some(name) = config
+        .name
+        .as_ref()
+        .or(config.external.as_ref().map(|e| &e.name))
+    {
         return name.clone();
     }
     let agent = match config.agent {
@@ -122,6 +178,9 @@ fn agent_name(config: &EvalConfig) -> String {
 
 /// The Rule* / FBE config the agent runs with (APRR: its Rule Model's; `None` for RL*).
 fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
+    if config.external.is_some() {
+        return None;
+    }
     match config.agent {
         AgentKind::Rl => None,
         AgentKind::Rule | AgentKind::Aprr => Some(config.rule.clone()),
@@ -143,6 +202,9 @@ fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
 }
 
 fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
+    if let Some(external) = &config.external {
+        return (external.make)();
+    }
     if config.agent == AgentKind::Aprr {
         return make_aprr(config);
     }

@@ -15,7 +15,7 @@ mod viz;
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
 pub use episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
 pub use error::{EvalError, EvalResult};
-pub use evaluation::{EvalConfig, evaluate, read_results};
+pub use evaluation::{EvalConfig, ExternalAgent, evaluate, read_results};
 pub use metrics::{EpisodeMetrics, spl};
 pub use paired::{
     BOOTSTRAP_RESAMPLES, McNemar, MeanInterval, PairedDifference, bootstrap_mean, match_episodes,

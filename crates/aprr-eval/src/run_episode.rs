@@ -1,7 +1,7 @@
 //! Runs one episode: perception, agent and simulator in a loop, then the metrics.
 
 use crate::episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
-use crate::error::EvalResult;
+use crate::error::{EvalError, EvalResult};
 use crate::metrics::EpisodeMetrics;
 use aprr_agent::{Agent, HandOver, LastMile, LastMileConfig, Percept};
 use aprr_perception::{Detections, Vocabulary};
@@ -111,6 +111,12 @@ pub fn run_episode_observed(
                 }
             }
         };
+        if let Some(message) = agent.take_failure() {
+            return Err(EvalError::Agent {
+                episode: episode.id.0,
+                message,
+            });
+        }
         if hand_over && let Some(lm) = last_mile.as_mut() {
             let pose = *trajectory.poses.last().expect("start pose");
             let confirmed = action != Action::Stop;

@@ -132,7 +132,10 @@ impl RunManifest {
         };
         Ok(Self {
             format_version: RUN_MANIFEST_VERSION,
-            agent: config.agent.name().into(),
+            agent: match &config.external {
+                Some(e) => format!("external:{}", e.name),
+                None => config.agent.name().into(),
+            },
             perception: config.perception.mode.name().into(),
             split: split.into(),
             episode_source: config.episode_source.clone(),

@@ -2,6 +2,7 @@
 //! train on 2 CPU cores, unlike the paper's ResNet18 + 2x512 LSTM).
 
 use crate::map_fields::{FIELD_CHANNELS, FIELD_INPUTS};
+use crate::target_range::RANGE_INPUTS;
 use serde::{Deserialize, Serialize};
 
 /// The network's sizes. Defaults are sized for training on 2 CPU cores.
@@ -58,6 +59,11 @@ pub struct NetConfig {
     /// target masks' share of the frame, and that detection's box centre (x, y in [-1, 1]) and
     /// size (width, height as shares of the frame); all 0 when the target is not detected.
     pub detection_inputs: bool,
+    /// Add where the target is, in metres, to the pose input (ours, for the last mile; see
+    /// `target_range.rs`): the floor-plane range and bearing of the best target detection of
+    /// this frame (from the depth under its mask) and of the nearest target-object cell of the
+    /// agent's map, each with a present flag.
+    pub range_inputs: bool,
 }
 
 impl Default for NetConfig {
@@ -80,6 +86,7 @@ impl Default for NetConfig {
             map_fields: false,
             stop_head: 0,
             detection_inputs: false,
+            range_inputs: false,
         }
     }
 }
@@ -108,15 +115,21 @@ impl NetConfig {
     }
 
     /// Values of one pose input: 4, plus 2 with egomotion, plus 6 with the detection inputs,
-    /// plus 3 with the map fields.
+    /// plus 6 with the range inputs, plus 3 with the map fields.
     pub fn pose_len(&self) -> usize {
+        self.range_offset()
+            + if self.range_inputs { RANGE_INPUTS } else { 0 }
+            + if self.map_fields { FIELD_INPUTS } else { 0 }
+    }
+
+    /// Where the range inputs start in the pose input (after the detection inputs).
+    pub fn range_offset(&self) -> usize {
         self.detection_offset()
             + if self.detection_inputs {
                 DETECTION_INPUTS
             } else {
                 0
             }
-            + if self.map_fields { FIELD_INPUTS } else { 0 }
     }
 
     /// Where the detection inputs start in the pose input (after the pose and egomotion).

@@ -3,6 +3,7 @@
 
 use crate::map_fields::{FIELD_INPUTS, encode_fields};
 use crate::net_config::{DETECTION_INPUTS, MAP_CHANNELS, NetConfig};
+use crate::target_range::{RANGE_INPUTS, range_inputs};
 use aprr_agent::Percept;
 use aprr_map::{Channel, EgoCrop, SemanticMap};
 use aprr_perception::{Detections, GoalRole, Vocabulary};
@@ -213,6 +214,15 @@ pub fn encode(
         let at = config.detection_offset();
         slot.pose[at..at + DETECTION_INPUTS]
             .copy_from_slice(&detection_inputs(percept.detections, vocabulary));
+    }
+    if config.range_inputs {
+        let at = config.range_offset();
+        slot.pose[at..at + RANGE_INPUTS].copy_from_slice(&range_inputs(
+            obs,
+            percept.detections,
+            vocabulary,
+            map,
+        ));
     }
     *slot.ids[0] = obs.goal.object.index() as i64;
     *slot.ids[1] = obs.goal.start_receptacle.index() as i64;

@@ -66,5 +66,6 @@ pub fn eval_config(
         polo_prior: PathBuf::from("models/polo_prior.json"),
         lambda: aprr_policy::LambdaMode::Learned,
         name: None,
+        external: None,
     }
 }

@@ -1,0 +1,59 @@
+"""``python -m aprr.bench``: steps/s of ``VecObjectNavEnv`` from Python beside ``aprr bench
+sim`` (the Rust simulator alone) at the same resolution and thread count, in one run.
+
+Both take random moves (no STOP) without perception; the Rust side with
+``--episode-steps 800``, the Python side resetting at the 800-step limit as well."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import time
+
+import numpy as np
+
+from .vector import VecObjectNavEnv
+
+
+def python_steps_per_s(threads: int, envs: int, steps: int, resolution: tuple) -> float:
+    env = VecObjectNavEnv(envs, split="val", resolution=resolution, perception=None, threads=threads)
+    rng = np.random.default_rng(0)
+    moves = np.array([1, 1, 2, 3], dtype=np.int64)
+    env.reset(seed=0)
+    batches = max(1, steps // envs)
+    start = time.perf_counter()
+    for _ in range(batches):
+        env.step(moves[rng.integers(0, 4, envs)])
+    return batches * envs / (time.perf_counter() - start)
+
+
+def rust_steps_per_s(binary: str, threads: int, steps: int, resolution: tuple) -> float:
+    out = subprocess.run(
+        [binary, "bench", "sim", "--threads", str(threads), "--steps", str(steps // threads),
+         "--episode-steps", "800", "--resolution", f"{resolution[0]}x{resolution[1]}", "--json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])["steps_per_s"]
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--envs", type=int, default=8, help="environments of the vector env")
+    p.add_argument("--steps", type=int, default=20000, help="steps in all, per side")
+    p.add_argument("--resolution", default="160x120", help="HEIGHTxWIDTH")
+    p.add_argument("--aprr", default=shutil.which("aprr") or "target/release/aprr",
+                   help="the aprr binary for the Rust side")
+    a = p.parse_args()
+    res = tuple(int(v) for v in a.resolution.split("x"))
+    rust = rust_steps_per_s(a.aprr, a.threads, a.steps, res)
+    py = python_steps_per_s(a.threads, a.envs, a.steps, res)
+    print(json.dumps({"resolution": a.resolution, "threads": a.threads, "envs": a.envs,
+                      "rust_steps_per_s": round(rust, 1), "python_steps_per_s": round(py, 1),
+                      "ratio": round(py / rust, 3)}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,259 @@
+//! `_aprr.VecCore`: `n` environments stepped in Rust threads with the GIL released, their
+//! observations written straight into one batch of numpy arrays. The Python classes
+//! `aprr.ObjectNavEnv` (n = 1, no batch axis) and `aprr.VecObjectNavEnv` wrap it.
+
+use crate::env_spec::{
+    MAX_ENVS, check_count, file_episodes, parse_perception, parse_split, sim_config,
+};
+use crate::episode_stream::EpisodeStream;
+use crate::error::{AprrPyError, AprrPyResult, guarded};
+use crate::obs_arrays::ObsArrays;
+use crate::sim_env::{SimEnv, StepOutcome};
+use aprr_sim::HomeLibrary;
+use aprr_types::Action;
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// The environments and their thread pool.
+struct Core {
+    envs: Vec<SimEnv>,
+    pool: rayon::ThreadPool,
+    resolution: (usize, usize),
+    masks: bool,
+}
+
+/// `n` environments (see the module docs).
+#[pyclass(module = "aprr._aprr")]
+pub struct VecCore {
+    core: Mutex<Core>,
+    batched: bool,
+    privileged: bool,
+    autoreset: bool,
+}
+
+#[pymethods]
+impl VecCore {
+    #[new]
+    #[pyo3(signature = (num_envs, split, resolution, perception, seed, episodes_file=None, threads=None, privileged=false, batched=true, autoreset=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        num_envs: usize,
+        split: &str,
+        resolution: (usize, usize),
+        perception: Option<&str>,
+        seed: u64,
+        episodes_file: Option<PathBuf>,
+        threads: Option<usize>,
+        privileged: bool,
+        batched: bool,
+        autoreset: bool,
+    ) -> PyResult<Self> {
+        let core = guarded(|| {
+            check_count("num_envs", num_envs, MAX_ENVS)?;
+            let threads = threads.unwrap_or_else(|| num_envs.min(rayon::current_num_threads()));
+            check_count("threads", threads, 256)?;
+            let split = parse_split(split)?;
+            let mode = parse_perception(perception)?;
+            let sim = sim_config(resolution)?;
+            let library = Arc::new(HomeLibrary::new(aprr_sim::SimConfig::default()));
+            let listed = episodes_file
+                .map(|f| file_episodes(&f, split, &library))
+                .transpose()?;
+            let envs = (0..num_envs)
+                .map(|i| {
+                    let n = num_envs as u64;
+                    let stream =
+                        EpisodeStream::new(&library, split, listed.clone(), seed, i as u64, n)?;
+                    SimEnv::new(library.clone(), sim.clone(), mode, stream)
+                })
+                .collect::<AprrPyResult<Vec<_>>>()?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| AprrPyError::Invalid(format!("threads: {e}")))?;
+            Ok(Core {
+                envs,
+                pool,
+                resolution,
+                masks: mode.is_some(),
+            })
+        })?;
+        Ok(Self {
+            core: Mutex::new(core),
+            batched,
+            privileged,
+            autoreset,
+        })
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.lock().envs.len()
+    }
+
+    /// Episodes in the list each environment cycles through (`None`: endless train episodes).
+    #[getter]
+    fn episode_count(&self) -> Option<usize> {
+        let mut core = self.lock();
+        core.envs.first_mut().and_then(|e| e.stream().len())
+    }
+
+    /// Resets every environment: with `seed`, each stream starts over (train: seed `seed`);
+    /// with `episode`, environment `i` plays position `episode + i` first. Returns
+    /// `(observations, infos)`.
+    #[pyo3(signature = (seed=None, episode=None))]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        episode: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyList>)> {
+        let mut guard = self.lock();
+        let core = &mut *guard;
+        for (i, env) in core.envs.iter_mut().enumerate() {
+            if let Some(s) = seed {
+                env.stream().restart(s);
+            }
+            if let Some(k) = episode {
+                env.stream()
+                    .seek(k + i as u64)
+                    .map_err(AprrPyError::Invalid)?;
+            }
+        }
+        let (arrays, outcomes) = py.detach(|| run_all(core, |env, slot| env.env.reset(slot)))?;
+        self.outputs(py, arrays, &outcomes)
+            .map(|(o, _, _, _, i)| (o, i))
+    }
+
+    /// Steps every environment with its action (habitat's order: 0 STOP, 1 MOVE_FORWARD,
+    /// 2 TURN_LEFT, 3 TURN_RIGHT); an environment whose episode ended on the previous step is
+    /// reset instead and its action ignored (Gymnasium's next-step autoreset; without
+    /// `autoreset`, stepping a finished episode is an error). Returns
+    /// `(observations, rewards, terminated, truncated, infos)`; the reward is 1 on a successful
+    /// STOP, else 0.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        actions: PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<(
+        Bound<'py, PyDict>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyList>,
+    )> {
+        let actions = parse_actions(actions.as_slice()?, self.lock().envs.len())?;
+        let mut guard = self.lock();
+        let core = &mut *guard;
+        let autoreset = self.autoreset;
+        let (arrays, outcomes) = py.detach(|| {
+            run_all(core, |env, slot| {
+                let i = env.index;
+                if autoreset && env.env.needs_reset() {
+                    env.env.reset(slot)
+                } else {
+                    env.env.step(actions[i], slot)
+                }
+            })
+        })?;
+        self.outputs(py, arrays, &outcomes)
+    }
+}
+
+/// An environment with its position in the batch.
+struct Indexed<'a> {
+    env: &'a mut SimEnv,
+    index: usize,
+}
+
+/// Runs `f` on every environment in the pool, each writing into its slot of a fresh batch.
+fn run_all(
+    core: &mut Core,
+    f: impl Fn(&mut Indexed<'_>, &mut crate::obs_arrays::ObsSlot<'_>) -> AprrPyResult<StepOutcome>
+    + Sync,
+) -> AprrPyResult<(ObsArrays, Vec<StepOutcome>)> {
+    let (h, w) = core.resolution;
+    let mut arrays = ObsArrays::new(core.envs.len(), h, w, core.masks);
+    let mut slots = arrays.slots();
+    let envs = &mut core.envs;
+    let outcomes = core.pool.install(|| {
+        guarded(|| {
+            envs.par_iter_mut()
+                .zip(slots.par_iter_mut())
+                .enumerate()
+                .map(|(index, (env, slot))| f(&mut Indexed { env, index }, slot))
+                .collect::<AprrPyResult<Vec<_>>>()
+        })
+    })?;
+    drop(slots);
+    Ok((arrays, outcomes))
+}
+
+/// Checks a batch of action indices.
+fn parse_actions(actions: &[i64], n: usize) -> AprrPyResult<Vec<Action>> {
+    if actions.len() != n {
+        return Err(AprrPyError::Invalid(format!(
+            "actions: {} given for {n} environment(s); expected one per environment",
+            actions.len()
+        )));
+    }
+    actions
+        .iter()
+        .map(|&a| {
+            usize::try_from(a)
+                .ok()
+                .and_then(Action::from_index)
+                .ok_or_else(|| {
+                    AprrPyError::Invalid(format!(
+                        "action {a} is not an action; expected 0 (STOP), 1 (MOVE_FORWARD), \
+                         2 (TURN_LEFT) or 3 (TURN_RIGHT)"
+                    ))
+                })
+        })
+        .collect()
+}
+
+impl VecCore {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Core> {
+        self.core.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn outputs<'py>(
+        &self,
+        py: Python<'py>,
+        arrays: ObsArrays,
+        outcomes: &[StepOutcome],
+    ) -> PyResult<(
+        Bound<'py, PyDict>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyList>,
+    )> {
+        let obs = arrays.into_dict(py, self.batched)?;
+        let reward: Vec<f32> = outcomes
+            .iter()
+            .map(|o| f32::from(u8::from(o.metrics.is_some_and(|m| m.success))))
+            .collect();
+        let terminated: Vec<bool> = outcomes.iter().map(|o| o.terminated).collect();
+        let truncated: Vec<bool> = outcomes.iter().map(|o| o.truncated).collect();
+        let infos = PyList::empty(py);
+        for o in outcomes {
+            infos.append(crate::info_dict::info_dict(py, o, self.privileged)?)?;
+        }
+        Ok((
+            obs,
+            PyArray1::from_vec(py, reward),
+            PyArray1::from_vec(py, terminated),
+            PyArray1::from_vec(py, truncated),
+            infos,
+        ))
+    }
+}

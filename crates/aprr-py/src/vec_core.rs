@@ -18,6 +18,15 @@ use rayon::prelude::*;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
+/// What `step` returns: observations, rewards, terminated, truncated, infos.
+type StepReturn<'py> = (
+    Bound<'py, PyDict>,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyList>,
+);
+
 /// The environments and their thread pool.
 struct Core {
     envs: Vec<SimEnv>,
@@ -136,18 +145,11 @@ impl VecCore {
     /// `autoreset`, stepping a finished episode is an error). Returns
     /// `(observations, rewards, terminated, truncated, infos)`; the reward is 1 on a successful
     /// STOP, else 0.
-    #[allow(clippy::type_complexity)]
     fn step<'py>(
         &self,
         py: Python<'py>,
         actions: PyReadonlyArray1<'py, i64>,
-    ) -> PyResult<(
-        Bound<'py, PyDict>,
-        Bound<'py, PyArray1<f32>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyList>,
-    )> {
+    ) -> PyResult<StepReturn<'py>> {
         let actions = parse_actions(actions.as_slice()?, self.lock().envs.len())?;
         let mut guard = self.lock();
         let core = &mut *guard;
@@ -224,19 +226,12 @@ impl VecCore {
         self.core.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    #[allow(clippy::type_complexity)]
     fn outputs<'py>(
         &self,
         py: Python<'py>,
         arrays: ObsArrays,
         outcomes: &[StepOutcome],
-    ) -> PyResult<(
-        Bound<'py, PyDict>,
-        Bound<'py, PyArray1<f32>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyList>,
-    )> {
+    ) -> PyResult<StepReturn<'py>> {
         let obs = arrays.into_dict(py, self.batched)?;
         let reward: Vec<f32> = outcomes
             .iter()

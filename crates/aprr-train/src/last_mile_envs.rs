@@ -335,12 +335,14 @@ impl Slot {
         let p = r.privileged;
         self.sim_s += t.elapsed().as_secs_f64();
         self.actions.push(action);
-        let stop = (action == Action::Stop).then_some(StopPlace {
+        let budget_spent = self.actions.len() >= task.budget_steps as usize;
+        let stopped = action == Action::Stop || (budget_spent && task.budget_ends_with_stop);
+        let stop = stopped.then_some(StopPlace {
             distance_m: p.euclidean_to_viewpoint,
             yaw_error: p.viewpoint_yaw_error,
         });
         let before = self.score;
-        let done = r.done || self.actions.len() >= task.budget_steps as usize;
+        let done = r.done || budget_spent;
         if !r.done {
             self.perceive(task)?;
         }

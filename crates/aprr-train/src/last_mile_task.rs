@@ -39,6 +39,11 @@ pub struct LastMileTaskConfig {
     pub stop_distance_m: f32,
     /// A rewarded STOP's largest |theta - theta_v|, degrees (15).
     pub stop_angle_deg: f32,
+    /// An episode that spends its budget ends as if the policy had called STOP there, with
+    /// Eq. 9's STOP reward, as an evaluation stops the robot at the budget (ours; false: it ends
+    /// without a STOP term, so that turning in place until the budget runs out costs only the
+    /// slack, less than a failed STOP's penalty).
+    pub budget_ends_with_stop: bool,
 }
 
 impl Default for LastMileTaskConfig {
@@ -58,6 +63,7 @@ impl Default for LastMileTaskConfig {
             stop_penalty: -5.0,
             stop_distance_m: 0.1,
             stop_angle_deg: 15.0,
+            budget_ends_with_stop: false,
         }
     }
 }

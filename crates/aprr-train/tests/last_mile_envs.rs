@@ -148,3 +148,37 @@ fn on_a_hand_built_room_the_teacher_finishes_most_last_miles() {
     );
     assert!(LastMileEnvs::on_episodes(&c, library, Vec::new()).is_err());
 }
+
+/// With `budget_ends_with_stop`, a last mile that only turns ends at its budget with Eq. 9's
+/// STOP term (+10 or -5 on the last step, success as the place decides); without it the last
+/// step carries the slack only and no episode succeeds.
+#[test]
+fn a_spent_budget_ends_with_the_stop_reward_when_asked() {
+    for ends_with_stop in [false, true] {
+        let mut c = config(0.0);
+        c.last_mile.budget_steps = 5;
+        c.last_mile.stop_episodes = 0;
+        c.last_mile.budget_ends_with_stop = ends_with_stop;
+        let (library, episode) = cup_room(&SimConfig::default()).unwrap();
+        let mut envs = LastMileEnvs::on_episodes(&c, library, vec![episode]).unwrap();
+        let mut obs = ObsBatch::zeros(&c.net, c.num_envs);
+        let mut infos = vec![StepInfo::default(); c.num_envs];
+        let turns = vec![Action::TurnLeft; c.num_envs];
+        let mut ends = Vec::new();
+        for _ in 0..25 {
+            envs.observe(&c.net, &mut obs).unwrap();
+            envs.step(&turns, &mut infos).unwrap();
+            ends.extend(infos.iter().filter(|i| i.episode.is_some()).cloned());
+        }
+        assert!(ends.len() >= 8 && ends.iter().all(|i| i.episode.unwrap().steps == 5));
+        for i in &ends {
+            let e = i.episode.unwrap();
+            if ends_with_stop {
+                let term = if e.success { 10.0 } else { -5.0 };
+                assert!((i.reward - term).abs() < 1.0, "{i:?}");
+            } else {
+                assert!(!e.success && i.reward.abs() < 1.0, "{i:?}");
+            }
+        }
+    }
+}

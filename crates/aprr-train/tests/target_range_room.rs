@@ -31,8 +31,8 @@ fn inputs_at(pose: Pose2) -> ([f32; aprr_policy::RANGE_INPUTS], f32) {
 #[test]
 fn the_frame_and_the_map_give_the_cups_range_and_bearing() {
     // Facing the cup at (6.75, 2.75) from 1.1-2.0 m, straight on and 10 deg off to the right.
-    for (x, yaw_deg) in [(5.65, 0.0), (5.25, 0.0), (4.75, 10.0)] {
-        let (v, truth) = inputs_at(Pose2::new(x, 2.75, (yaw_deg as f32).to_radians()));
+    for (x, yaw_deg) in [(5.65, 0.0f32), (5.25, 0.0), (4.75, 10.0)] {
+        let (v, truth) = inputs_at(Pose2::new(x, 2.75, yaw_deg.to_radians()));
         assert_eq!(
             (v[0], v[3]),
             (1.0, 1.0),

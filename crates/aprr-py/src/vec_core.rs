@@ -7,7 +7,7 @@ use crate::env_spec::{
 };
 use crate::episode_stream::EpisodeStream;
 use crate::error::{AprrPyError, AprrPyResult, guarded};
-use crate::obs_arrays::ObsArrays;
+use crate::obs_arrays::{ObsArrays, ObsSlot};
 use crate::sim_env::{SimEnv, StepOutcome};
 use aprr_sim::HomeLibrary;
 use aprr_types::Action;
@@ -177,22 +177,35 @@ struct Indexed<'a> {
 /// Runs `f` on every environment in the pool, each writing into its slot of a fresh batch.
 fn run_all(
     core: &mut Core,
-    f: impl Fn(&mut Indexed<'_>, &mut crate::obs_arrays::ObsSlot<'_>) -> AprrPyResult<StepOutcome>
-    + Sync,
+    f: impl Fn(&mut Indexed<'_>, &mut ObsSlot<'_>) -> AprrPyResult<StepOutcome> + Sync,
 ) -> AprrPyResult<(ObsArrays, Vec<StepOutcome>)> {
     let (h, w) = core.resolution;
     let mut arrays = ObsArrays::new(core.envs.len(), h, w, core.masks);
     let mut slots = arrays.slots();
     let envs = &mut core.envs;
-    let outcomes = core.pool.install(|| {
+    let one = |(index, (env, slot)): (usize, (&mut SimEnv, &mut ObsSlot<'_>))| {
+        f(&mut Indexed { env, index }, slot)
+    };
+    let outcomes = if core.pool.current_num_threads() == 1 {
+        // On the calling thread: handing the step to a sleeping pool thread costs a wake-up.
         guarded(|| {
-            envs.par_iter_mut()
-                .zip(slots.par_iter_mut())
+            envs.iter_mut()
+                .zip(slots.iter_mut())
                 .enumerate()
-                .map(|(index, (env, slot))| f(&mut Indexed { env, index }, slot))
+                .map(one)
                 .collect::<AprrPyResult<Vec<_>>>()
         })
-    })?;
+    } else {
+        core.pool.install(|| {
+            guarded(|| {
+                envs.par_iter_mut()
+                    .zip(slots.par_iter_mut())
+                    .enumerate()
+                    .map(one)
+                    .collect::<AprrPyResult<Vec<_>>>()
+            })
+        })
+    }?;
     drop(slots);
     Ok((arrays, outcomes))
 }

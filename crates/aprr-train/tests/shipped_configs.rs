@@ -60,8 +60,8 @@ fn every_shipped_config_parses_and_validates() {
         }
     }
     // sim, map, rule, uniteam, detector, seven train configs (RL*: three, the last mile: two,
-    // APRR's two stages) and ten experiments.
-    assert_eq!(checked, 22);
+    // APRR's two stages) and eleven experiments.
+    assert_eq!(checked, 23);
 }
 
 #[test]

@@ -8,8 +8,10 @@ venv=target/py-venv
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q "maturin>=1.7,<2" "numpy>=1.21" "gymnasium>=1.0" "pytest>=7"
 rm -rf target/wheels
-# The test profile (optimised, like `cargo test`'s) shares its compiled dependencies.
-"$venv/bin/maturin" build -q -m crates/aprr-py/Cargo.toml --profile test --out target/wheels
+# Release, as pip builds it (maturin's `--profile test` would build the library as a test harness).
+"$venv/bin/maturin" build -q --release -m crates/aprr-py/Cargo.toml --out target/wheels
 "$venv/bin/pip" install -q --force-reinstall --no-deps target/wheels/aprr-*.whl
-cargo build -q --bin aprr
-APRR_BIN=target/debug/aprr "$venv/bin/python" -m pytest -q crates/aprr-py/tests
+# The CLI the tests compare with: `cargo test`'s build when there is one.
+bin=target/debug/aprr
+[ -x "$bin" ] || cargo build -q --bin aprr
+APRR_BIN=$bin "$venv/bin/python" -m pytest -q crates/aprr-py/tests

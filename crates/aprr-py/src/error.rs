@@ -31,6 +31,7 @@ impl From<AprrPyError> for PyErr {
     fn from(e: AprrPyError) -> PyErr {
         match &e {
             AprrPyError::Invalid(_)
+            | AprrPyError::Eval(aprr_eval::EvalError::Invalid(_))
             | AprrPyError::Sim(aprr_sim::SimError::Config { .. })
             | AprrPyError::Perception(aprr_perception::PerceptionError::Config { .. }) => {
                 PyValueError::new_err(e.to_string())

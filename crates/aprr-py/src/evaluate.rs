@@ -2,7 +2,7 @@
 //! agent (run in Rust, `threads` at a time) or on a Python agent (one thread, the GIL held only
 //! while it acts).
 
-use crate::builtin_agent::{BuiltinAgent, make_builtin};
+use crate::builtin_agent::BuiltinAgent;
 use crate::env_spec::{parse_perception, parse_split};
 use crate::error::{AprrPyError, AprrPyResult, guarded};
 use crate::python_agent::PythonAgent;
@@ -57,10 +57,6 @@ pub fn evaluate(
             c
         }
     };
-    if let Some((kind, checkpoint)) = &builtin {
-        // The same refusal as `aprr eval` before anything is written.
-        guarded(|| make_builtin(*kind, checkpoint).map(drop))?;
-    }
     config.force_new = force_new;
     config.binary = format!("aprr-py {}", env!("CARGO_PKG_VERSION"));
     let summary = py.detach(|| {

@@ -29,7 +29,8 @@ pub struct Args {
     /// only when most probable, moves sampled), `stop-above:P` (STOP when its probability is
     /// at least P, moves sampled), `greedy-stop-above:P` (the same, the most probable move),
     /// `stop-head:P` (STOP when the network's STOP head gives a success probability of at
-    /// least P, moves sampled) or `never-stop` (moves only).
+    /// least P, moves sampled), `greedy-stop-head:P` (the same, the most probable move) or
+    /// `never-stop` (moves only).
     #[arg(long, default_value = "auto")]
     rl_actions: String,
     /// Perception.
@@ -101,7 +102,8 @@ pub struct Args {
     /// models/last_mile.safetensors).
     #[arg(long)]
     last_mile_checkpoint: Option<PathBuf>,
-    /// How the learned last mile picks actions (the values of --rl-actions).
+    /// How the learned last mile picks actions (the values of --rl-actions; here `auto` is
+    /// `greedy-stop-head:0.5` for a network with a STOP head, as the shipped one, else `greedy`).
     #[arg(long, default_value = "auto")]
     last_mile_actions: String,
     /// PoLo's object-location prior, for `--agent polo` (default: the shipped

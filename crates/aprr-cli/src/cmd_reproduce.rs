@@ -38,7 +38,8 @@ pub struct Args {
     /// 0..N, evaluate each, and report the spread across seeds (0: the shipped weights only).
     #[arg(long, default_value_t = 0)]
     train_seeds: u64,
-    /// Budget of each retraining in env steps (default: its training config's).
+    /// Budget of each retraining in env steps, of each stage of a chain (the last mile: the
+    /// policy, then its STOP head; default: each training config's).
     #[arg(long)]
     train_env_steps: Option<u64>,
     /// Start every row over: each run directory's old files move into its `previous-N/` (a
@@ -268,10 +269,34 @@ pub fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-/// Trains `config` with `seed` into `dir` (kept: a finished run is reused, an interrupted one
+/// Trains the chain `configs` with `seed`, each into `train/STEM-seedN` and each after the
+/// first from the weights of the one before; returns the last weights and the chain's training
+/// wall time.
+fn train_chain(a: &Args, configs: &[&str], seed: u64) -> Result<(PathBuf, f64)> {
+    let (mut weights, mut wall_s) = (None, 0.0);
+    for config in configs {
+        let stem = Path::new(config)
+            .file_stem()
+            .map_or("train".into(), |s| s.to_string_lossy().into_owned());
+        let dir = a.out.join(format!("train/{stem}-seed{seed}"));
+        let (w, s) = train_seed(a, config, seed, weights.as_deref(), &dir)?;
+        (weights, wall_s) = (Some(w), wall_s + s);
+    }
+    let weights = weights.context("a retrained row names no training config")?;
+    Ok((weights, wall_s))
+}
+
+/// Trains `config` with `seed` (from `init`, when given, instead of the config's
+/// `init_weights`) into `dir` (kept: a finished run is reused, an interrupted one
 /// resumed) and returns its weights and the training's wall time, gathering of start states
 /// included, of the invocation that finished it (`dir/wall_s.txt`).
-fn train_seed(a: &Args, config: &str, seed: u64, dir: &Path) -> Result<(PathBuf, f64)> {
+fn train_seed(
+    a: &Args,
+    config: &str,
+    seed: u64,
+    init: Option<&Path>,
+    dir: &Path,
+) -> Result<(PathBuf, f64)> {
     let model = dir.join("model.safetensors");
     let wall_file = dir.join("wall_s.txt");
     if !model.exists() || !wall_file.exists() {
@@ -289,6 +314,10 @@ fn train_seed(a: &Args, config: &str, seed: u64, dir: &Path) -> Result<(PathBuf,
         ] {
             args.push(flag.into());
             args.push(value);
+        }
+        if let Some(w) = init.filter(|_| !dir.join("checkpoint").exists()) {
+            args.push("--init-weights".into());
+            args.push(w.display().to_string());
         }
         if let Some(n) = a.train_env_steps {
             args.push("--total-env-steps".into());
@@ -318,12 +347,8 @@ fn retrain_rows(a: &Args, rows: &[&'static Row]) -> Result<Vec<SeedRun>> {
         if unavailable(row).is_some() {
             continue;
         }
-        let stem = Path::new(retrain.config)
-            .file_stem()
-            .map_or("train".into(), |s| s.to_string_lossy().into_owned());
         for seed in 0..a.train_seeds {
-            let dir = a.out.join(format!("train/{stem}-seed{seed}"));
-            let (weights, train_wall_s) = train_seed(a, retrain.config, seed, &dir)?;
+            let (weights, train_wall_s) = train_chain(a, retrain.configs, seed)?;
             for mode in row.modes {
                 let run = a
                     .out

@@ -32,6 +32,9 @@ pub struct Args {
     /// Seed of the run (overrides the config's `seed`): weights, sampling, the episode stream.
     #[arg(long)]
     seed: Option<u64>,
+    /// Weights the run starts from (overrides the config's `init_weights`).
+    #[arg(long)]
+    init_weights: Option<PathBuf>,
     /// Print the resolved config (the `base` chain merged, defaults filled in) and exit.
     #[arg(long)]
     print_config: bool,
@@ -52,6 +55,9 @@ pub fn run(a: Args) -> Result<()> {
     }
     if let Some(s) = a.seed {
         config.seed = s;
+    }
+    if let Some(w) = &a.init_weights {
+        config.init_weights = w.display().to_string();
     }
     if a.print_config {
         print!("{}", config.to_toml()?);

@@ -82,8 +82,9 @@ pub struct EvalConfig {
     /// The learned last mile's checkpoint (`LastMileKind::Learned`; default
     /// `models/last_mile.safetensors`).
     pub last_mile_checkpoint: PathBuf,
-    /// How the learned last mile turns its distribution into an action (`auto`: sampled, or its
-    /// STOP head at 0.5 when it has one).
+    /// How the learned last mile turns its distribution into an action (`auto`: its STOP head at
+    /// 0.5 and otherwise the most probable move when it has a head, else the most probable
+    /// action).
     pub last_mile_actions: ActionSelection,
     /// PoLo's object-location prior (`AgentKind::Polo`; default `models/polo_prior.json`).
     pub polo_prior: PathBuf,
@@ -283,7 +284,7 @@ fn make_last_mile(config: &EvalConfig) -> EvalResult<Option<Box<dyn LastMile>>> 
                     path.display()
                 )));
             }
-            let agent = RlAgent::from_checkpoint(path, config.last_mile_actions)
+            let agent = RlAgent::last_mile_from_checkpoint(path, config.last_mile_actions)
                 .map_err(|e| EvalError::Invalid(format!("{}: {e}", path.display())))?;
             Ok(Some(Box::new(agent)))
         }

@@ -45,6 +45,10 @@ pub enum ActionSelection {
     /// head). [`choose`] reads the head's probability from the STOP entry of the distribution it
     /// is given, which [`RlAgent`] fills in.
     StopHead(f32),
+    /// STOP when the STOP head gives at least the given value, otherwise the most probable move
+    /// (ours; `greedy-stop-head:0.5`): the head decides where to stop, the moves carry no
+    /// sampling noise.
+    GreedyStopHead(f32),
     /// Never STOP: a move sampled from the moves' renormalised probabilities (`never-stop`; the
     /// STOP head's training rollouts, and a measure of where the moves alone lead).
     NeverStop,
@@ -72,15 +76,24 @@ impl std::str::FromStr for ActionSelection {
                     Ok(Self::GreedyStopAbove(p))
                 } else if let Some(p) = threshold("stop-head:") {
                     Ok(Self::StopHead(p))
+                } else if let Some(p) = threshold("greedy-stop-head:") {
+                    Ok(Self::GreedyStopHead(p))
                 } else {
                     Err(format!(
                         "unknown action selection `{s}`, expected `auto`, `sample`, `greedy`, \
                          `stop-when-likely`, `never-stop`, `stop-above:P`, \
-                         `greedy-stop-above:P` or `stop-head:P` with P in [0, 1]"
+                         `greedy-stop-above:P`, `stop-head:P` or `greedy-stop-head:P` with P in [0, 1]"
                     ))
                 }
             }
         }
+    }
+}
+
+impl ActionSelection {
+    /// Whether STOP is the STOP head's decision (the selection needs a network with a head).
+    pub fn reads_stop_head(self) -> bool {
+        matches!(self, Self::StopHead(_) | Self::GreedyStopHead(_))
     }
 }
 
@@ -107,7 +120,26 @@ impl RlAgent {
         Self::new(policy, selection)
     }
 
-    /// The agent of `policy` (`stop-head:P` needs a network with a STOP head).
+    /// The learned last mile of the checkpoint at `path`: here `auto` is `greedy-stop-head:0.5`
+    /// for a network with a STOP head (the shipped last mile's choice, made on train episodes:
+    /// docs/RESULTS.md, Table 2), else `greedy`.
+    pub fn last_mile_from_checkpoint(
+        path: &Path,
+        selection: ActionSelection,
+    ) -> PolicyResult<Self> {
+        let (policy, _) = Policy::from_checkpoint(path)?;
+        let selection = match selection {
+            ActionSelection::Auto if policy.config().stop_head > 0 => {
+                ActionSelection::GreedyStopHead(0.5)
+            }
+            ActionSelection::Auto => ActionSelection::Greedy,
+            s => s,
+        };
+        Self::new(policy, selection)
+    }
+
+    /// The agent of `policy` (`stop-head:P` and `greedy-stop-head:P` need a network with a STOP
+    /// head).
     pub fn new(policy: Policy, selection: ActionSelection) -> PolicyResult<Self> {
         let selection = match selection {
             ActionSelection::Auto if policy.config().stop_head > 0 => {
@@ -116,9 +148,9 @@ impl RlAgent {
             ActionSelection::Auto => ActionSelection::Sample,
             s => s,
         };
-        if matches!(selection, ActionSelection::StopHead(_)) && policy.config().stop_head == 0 {
+        if selection.reads_stop_head() && policy.config().stop_head == 0 {
             return Err(crate::PolicyError::Config(
-                "--rl-actions stop-head:P needs a checkpoint whose network has a STOP head \
+                "--rl-actions stop-head:P (or greedy-stop-head:P) needs a checkpoint whose network has a STOP head \
                  (net.stop_head > 0)"
                     .into(),
             ));
@@ -203,9 +235,7 @@ impl Agent for RlAgent {
                 p.copy_from_slice(&step.probs[..ACTIONS]);
                 self.distribution = p;
                 self.stop_prob = step.stop.first().copied();
-                if let (ActionSelection::StopHead(_), Some(&q)) =
-                    (self.selection, step.stop.first())
-                {
+                if let (true, Some(&q)) = (self.selection.reads_stop_head(), step.stop.first()) {
                     p[Action::Stop.index()] = q;
                 }
                 choose(&p, self.selection, &mut self.rng)
@@ -252,7 +282,8 @@ impl LastMile for RlAgent {
 }
 
 /// An action from probabilities `p` (order of [`Action::ALL`]; with
-/// [`ActionSelection::StopHead`], STOP's entry is the head's success probability).
+/// [`ActionSelection::StopHead`] and [`ActionSelection::GreedyStopHead`], STOP's entry is the
+/// head's success probability).
 pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng) -> Action {
     let greedy = (0..ACTIONS)
         .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
@@ -266,8 +297,13 @@ pub fn choose(p: &[f32; ACTIONS], selection: ActionSelection, rng: &mut impl Rng
             stop_or_move(p, p[stop] >= threshold, rng)
         }
         ActionSelection::NeverStop => stop_or_move(p, false, rng),
-        ActionSelection::GreedyStopAbove(threshold) if p[stop] >= threshold => stop,
-        ActionSelection::GreedyStopAbove(_) => (0..ACTIONS)
+        ActionSelection::GreedyStopAbove(threshold)
+        | ActionSelection::GreedyStopHead(threshold)
+            if p[stop] >= threshold =>
+        {
+            stop
+        }
+        ActionSelection::GreedyStopAbove(_) | ActionSelection::GreedyStopHead(_) => (0..ACTIONS)
             .filter(|&a| a != stop)
             .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
             .unwrap_or(0),
@@ -349,6 +385,10 @@ mod tests {
             choose(&p, ActionSelection::StopHead(0.31), &mut rng),
             Action::Stop
         );
+        // greedy-stop-head:P: the head's STOP at P, else the most probable move every time.
+        let greedy_head = |t| choose(&p, ActionSelection::GreedyStopHead(t), &mut rng.clone());
+        assert_eq!(greedy_head(0.3), Action::Stop);
+        assert_eq!(greedy_head(0.31), Action::from_index(1).unwrap());
         let sampled = (0..3000)
             .filter(|_| choose(&unlikely, ActionSelection::Sample, &mut rng) == Action::Stop)
             .count();
@@ -372,6 +412,7 @@ mod tests {
             .to_string();
         assert!(e.contains("net.stop_head"), "{e}");
         assert!(RlAgent::new(policy(&with_head), ActionSelection::StopHead(0.5)).is_ok());
+        assert!(RlAgent::new(policy(&plain), ActionSelection::GreedyStopHead(0.5)).is_err());
         let auto = |net| {
             RlAgent::new(policy(net), ActionSelection::Auto)
                 .unwrap()
@@ -394,6 +435,10 @@ mod tests {
         );
         assert!("greedy-stop-above:2".parse::<ActionSelection>().is_err());
         assert_eq!("stop-head:0.5".parse(), Ok(ActionSelection::StopHead(0.5)));
+        assert_eq!(
+            "greedy-stop-head:0.7".parse(),
+            Ok(ActionSelection::GreedyStopHead(0.7))
+        );
         assert_eq!("never-stop".parse(), Ok(ActionSelection::NeverStop));
         assert!(
             "argmax"

@@ -44,11 +44,10 @@ impl Agent for PythonAgent {
         let (h, w) = (obs.depth.height, obs.depth.width);
         let vocabulary = self
             .vocabulary
-            .clone()
-            .unwrap_or_else(|| Vocabulary::for_goal(obs.goal));
+            .get_or_insert_with(|| Vocabulary::for_goal(obs.goal));
+        let mut arrays = ObsArrays::new(1, h, w, true);
+        arrays.slots()[0].write(obs, percept.detections, vocabulary);
         let result = Python::attach(|py| -> PyResult<i64> {
-            let mut arrays = ObsArrays::new(1, h, w, true);
-            arrays.slots()[0].write(obs, percept.detections, &vocabulary);
             let dict = arrays.into_dict(py, false)?;
             self.agent
                 .call_method1(py, "act", (dict,))?

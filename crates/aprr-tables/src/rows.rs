@@ -21,8 +21,9 @@ pub struct PaperValue {
 /// How to retrain a row's learned part with another seed (`aprr reproduce --train-seeds`).
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Retrain {
-    /// The training config (`aprr train --config`).
-    pub config: &'static str,
+    /// The training configs (`aprr train --config`), in order: each after the first starts
+    /// from the weights the one before it wrote (`--init-weights`).
+    pub configs: &'static [&'static str],
     /// The shipped weights in `eval_args` that a retrained run's `model.safetensors` replaces.
     pub weights: &'static str,
 }
@@ -97,14 +98,20 @@ const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Ro
     }
 }
 
+/// How the shipped learned last mile picks actions (the alpha-30 rows say `auto`, which is
+/// this for a network with a STOP head and `greedy` without one).
+const LAST_MILE_ACTIONS: &str = "greedy-stop-head:0.5";
+
+/// The shipped last mile: the policy, then its STOP head on the frozen policy.
 const LAST_MILE_TRAINING: Option<Retrain> = Some(Retrain {
-    config: "configs/last_mile.toml",
+    configs: &["configs/last_mile.toml", "configs/last_mile_stophead.toml"],
     weights: LAST_MILE,
 });
 
 /// Every row, in the tables' order (Table 1, then the rows only Table 2 has, then ours). The
-/// learned last mile picks its most probable action (`--last-mile-actions greedy`, chosen on
-/// train episodes: docs/RESULTS.md, Table 2).
+/// learned last mile STOPs where its STOP head gives a success at least 0.5 likely and otherwise
+/// takes its most probable move (`--last-mile-actions greedy-stop-head:0.5`, chosen on train
+/// episodes: docs/RESULTS.md, Table 2).
 pub const ROWS: &[Row] = &[
     Row {
         eval_args: &["--agent", "fbe"],
@@ -152,7 +159,7 @@ pub const ROWS: &[Row] = &[
             "--last-mile-checkpoint",
             LAST_MILE,
             "--last-mile-actions",
-            "greedy",
+            LAST_MILE_ACTIONS,
         ],
         needs: &[LAST_MILE],
         retrain: LAST_MILE_TRAINING,
@@ -182,7 +189,7 @@ pub const ROWS: &[Row] = &[
             "--last-mile-checkpoint",
             LAST_MILE,
             "--last-mile-actions",
-            "greedy",
+            LAST_MILE_ACTIONS,
         ],
         needs: &[RL_STAR, LAST_MILE],
         retrain: LAST_MILE_TRAINING,
@@ -203,7 +210,7 @@ pub const ROWS: &[Row] = &[
             "--last-mile-checkpoint",
             LAST_MILE,
             "--last-mile-actions",
-            "greedy",
+            LAST_MILE_ACTIONS,
         ],
         needs: &[APRR_EXPLORE, LAST_MILE],
         paper: [
@@ -225,7 +232,7 @@ pub const ROWS: &[Row] = &[
             "--last-mile-checkpoint",
             LAST_MILE,
             "--last-mile-actions",
-            "greedy",
+            LAST_MILE_ACTIONS,
         ],
         needs: &[APRR_EXPLORE, LAST_MILE],
         paper: [None, paper(63.3, 3.84, 0.0267, "YW*+S2")],
@@ -243,7 +250,7 @@ pub const ROWS: &[Row] = &[
             "--last-mile-checkpoint",
             LAST_MILE_30,
             "--last-mile-actions",
-            "greedy",
+            "auto",
         ],
         needs: &[APRR_EXPLORE, LAST_MILE_30],
         paper: [paper(68.3, 2.39, 0.0343, "GT"), None],
@@ -284,7 +291,7 @@ pub const ROWS: &[Row] = &[
             "--last-mile-checkpoint",
             LAST_MILE_30,
             "--last-mile-actions",
-            "greedy",
+            "auto",
             "--last-mile-turn-deg",
             "30",
         ],

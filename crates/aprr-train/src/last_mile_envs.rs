@@ -519,18 +519,11 @@ impl LabelSource for LastMileEnvs {
         true
     }
 
+    /// The evaluator's success check (the STOP head's label: what SR counts), not Eq. 9's
+    /// stricter oriented one that the reward pays for.
     fn stop_successes(&self, out: &mut [bool]) -> bool {
-        let task = &self.shared.task;
         for (o, s) in out.iter_mut().zip(&self.slots) {
-            *o = s.env.privileged().is_some_and(|p| {
-                stop_succeeds(
-                    task,
-                    StopPlace {
-                        distance_m: p.euclidean_to_viewpoint,
-                        yaw_error: p.viewpoint_yaw_error,
-                    },
-                )
-            });
+            *o = s.env.privileged().is_some_and(|p| p.success_if_stopped);
         }
         true
     }

@@ -59,9 +59,9 @@ fn every_shipped_config_parses_and_validates() {
             checked += 1;
         }
     }
-    // sim, map, rule, uniteam, detector, seven train configs (RL*: three, the last mile: two,
+    // sim, map, rule, uniteam, detector, nine train configs (RL*: three, the last mile: four,
     // APRR's two stages) and eleven experiments.
-    assert_eq!(checked, 23);
+    assert_eq!(checked, 25);
 }
 
 #[test]
@@ -83,6 +83,10 @@ fn the_shipped_model_configs_resolve_to_what_its_runs_were_trained_with() {
         (
             "configs/last_mile.toml",
             "models/runs/last_mile/config.toml",
+        ),
+        (
+            "configs/last_mile_stophead.toml",
+            "models/runs/last_mile_stophead/config.toml",
         ),
     ] {
         assert_eq!(

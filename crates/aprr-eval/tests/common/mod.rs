@@ -3,10 +3,9 @@
 
 #![allow(dead_code)] // each test file uses a part
 
-use aprr_agent::{AgentKind, RuleConfig};
+use aprr_agent::AgentKind;
 use aprr_eval::{EvalConfig, PerceptionConfig};
 use aprr_perception::PerceptionMode;
-use aprr_sim::SimConfig;
 use aprr_types::{Goal, ObjectCategory, ReceptacleCategory};
 use std::path::PathBuf;
 
@@ -42,30 +41,12 @@ pub fn eval_config(
     threads: usize,
     max_steps: u32,
 ) -> EvalConfig {
-    let mut sim = SimConfig::default();
-    sim.episode.max_steps = max_steps;
-    EvalConfig {
-        agent,
-        rule: RuleConfig::default(),
-        checkpoint: PathBuf::from("no/such/checkpoint.safetensors"),
-        rl_actions: aprr_policy::ActionSelection::Sample,
-        perception: PerceptionConfig::of_mode(mode),
-        sim,
-        threads,
-        out,
-        viz: 0,
-        progress: false,
-        episode_source: "the val split".into(),
-        binary: "test".into(),
-        force_new: false,
-        last_mile: aprr_agent::LastMileKind::None,
-        last_mile_config: aprr_agent::LastMileConfig::default(),
-        greedy: aprr_agent::GreedyConfig::default(),
-        last_mile_checkpoint: PathBuf::from("models/last_mile.safetensors"),
-        last_mile_actions: aprr_policy::ActionSelection::Auto,
-        polo_prior: PathBuf::from("models/polo_prior.json"),
-        lambda: aprr_policy::LambdaMode::Learned,
-        name: None,
-        external: None,
-    }
+    let mut config = EvalConfig::defaults(agent, PerceptionConfig::of_mode(mode), out);
+    config.sim.episode.max_steps = max_steps;
+    config.checkpoint = PathBuf::from("no/such/checkpoint.safetensors");
+    config.rl_actions = aprr_policy::ActionSelection::Sample;
+    config.threads = threads;
+    config.episode_source = "the val split".into();
+    config.binary = "test".into();
+    config
 }

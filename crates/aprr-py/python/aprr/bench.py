@@ -2,13 +2,16 @@
 sim`` (the Rust simulator alone) at the same resolution and thread count, in one run.
 
 Both take random moves (no STOP) without perception; the Rust side with
-``--episode-steps 800``, the Python side resetting at the 800-step limit as well."""
+``--episode-steps 800``, the Python side resetting at the 800-step limit as well. With
+``--repeat R`` the two sides alternate R times (Rust, Python, Rust, Python, ...), so a shared
+machine's drift falls on both; each pair's ratio is printed and their median is the result."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import shutil
+import statistics
 import subprocess
 import time
 
@@ -44,15 +47,23 @@ def main() -> None:
     p.add_argument("--envs", type=int, default=8, help="environments of the vector env")
     p.add_argument("--steps", type=int, default=20000, help="steps in all, per side")
     p.add_argument("--resolution", default="160x120", help="HEIGHTxWIDTH")
+    p.add_argument("--repeat", type=int, default=3, help="pairs of runs, alternating")
     p.add_argument("--aprr", default=shutil.which("aprr") or "target/release/aprr",
                    help="the aprr binary for the Rust side")
     a = p.parse_args()
     res = tuple(int(v) for v in a.resolution.split("x"))
-    rust = rust_steps_per_s(a.aprr, a.threads, a.steps, res)
-    py = python_steps_per_s(a.threads, a.envs, a.steps, res)
+    pairs = []
+    for _ in range(max(1, a.repeat)):
+        rust = rust_steps_per_s(a.aprr, a.threads, a.steps, res)
+        py = python_steps_per_s(a.threads, a.envs, a.steps, res)
+        pairs.append((rust, py))
+        print(json.dumps({"rust_steps_per_s": round(rust, 1), "python_steps_per_s": round(py, 1),
+                          "ratio": round(py / rust, 3)}), flush=True)
     print(json.dumps({"resolution": a.resolution, "threads": a.threads, "envs": a.envs,
-                      "rust_steps_per_s": round(rust, 1), "python_steps_per_s": round(py, 1),
-                      "ratio": round(py / rust, 3)}))
+                      "pairs": len(pairs),
+                      "median_rust_steps_per_s": round(statistics.median(r for r, _ in pairs), 1),
+                      "median_python_steps_per_s": round(statistics.median(p for _, p in pairs), 1),
+                      "median_ratio": round(statistics.median(p / r for r, p in pairs), 3)}))
 
 
 if __name__ == "__main__":

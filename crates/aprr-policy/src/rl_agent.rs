@@ -150,8 +150,8 @@ impl RlAgent {
         };
         if selection.reads_stop_head() && policy.config().stop_head == 0 {
             return Err(crate::PolicyError::Config(
-                "--rl-actions stop-head:P (or greedy-stop-head:P) needs a checkpoint whose network has a STOP head \
-                 (net.stop_head > 0)"
+                "--rl-actions stop-head:P (or greedy-stop-head:P) needs a checkpoint whose \
+                 network has a STOP head (net.stop_head > 0)"
                     .into(),
             ));
         }

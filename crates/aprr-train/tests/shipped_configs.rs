@@ -88,6 +88,14 @@ fn the_shipped_model_configs_resolve_to_what_its_runs_were_trained_with() {
             "configs/last_mile_stophead.toml",
             "models/runs/last_mile_stophead/config.toml",
         ),
+        (
+            "configs/last_mile_alpha30.toml",
+            "models/runs/last_mile_alpha30/config.toml",
+        ),
+        (
+            "configs/last_mile_alpha30_stophead.toml",
+            "models/runs/last_mile_alpha30_stophead/config.toml",
+        ),
     ] {
         assert_eq!(
             train_config(config),

@@ -95,6 +95,16 @@ impl ActionSelection {
     pub fn reads_stop_head(self) -> bool {
         matches!(self, Self::StopHead(_) | Self::GreedyStopHead(_))
     }
+
+    /// This selection with `auto` resolved: `with_head` for a network with a STOP head (`head`),
+    /// else `without`.
+    fn or_auto(self, head: bool, with_head: Self, without: Self) -> Self {
+        match self {
+            Self::Auto if head => with_head,
+            Self::Auto => without,
+            s => s,
+        }
+    }
 }
 
 /// The RL agent.
@@ -128,26 +138,24 @@ impl RlAgent {
         selection: ActionSelection,
     ) -> PolicyResult<Self> {
         let (policy, _) = Policy::from_checkpoint(path)?;
-        let selection = match selection {
-            ActionSelection::Auto if policy.config().stop_head > 0 => {
-                ActionSelection::GreedyStopHead(0.5)
-            }
-            ActionSelection::Auto => ActionSelection::Greedy,
-            s => s,
-        };
+        let head = policy.config().stop_head > 0;
+        let selection = selection.or_auto(
+            head,
+            ActionSelection::GreedyStopHead(0.5),
+            ActionSelection::Greedy,
+        );
         Self::new(policy, selection)
     }
 
     /// The agent of `policy` (`stop-head:P` and `greedy-stop-head:P` need a network with a STOP
     /// head).
     pub fn new(policy: Policy, selection: ActionSelection) -> PolicyResult<Self> {
-        let selection = match selection {
-            ActionSelection::Auto if policy.config().stop_head > 0 => {
-                ActionSelection::StopHead(0.5)
-            }
-            ActionSelection::Auto => ActionSelection::Sample,
-            s => s,
-        };
+        let head = policy.config().stop_head > 0;
+        let selection = selection.or_auto(
+            head,
+            ActionSelection::StopHead(0.5),
+            ActionSelection::Sample,
+        );
         if selection.reads_stop_head() && policy.config().stop_head == 0 {
             return Err(crate::PolicyError::Config(
                 "--rl-actions stop-head:P (or greedy-stop-head:P) needs a checkpoint whose \

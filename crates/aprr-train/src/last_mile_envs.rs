@@ -1,9 +1,10 @@
 //! N last-mile training environments (paper Sec. 3.5; TASK.md section 7), stepped in parallel:
 //! short episodes that start where a last mile starts, (a) at a pose where Rule* called STOP on
 //! a `train` episode, with Rule*'s map, or (b) at a random pose 0.5-3 m from a candidate with the
-//! target in view and a fresh map, mixed by `last_mile.stop_start_share`; each ends at the
-//! policy's STOP or after `last_mile.budget_steps`. The reward is Eq. 7-9
-//! (`last_mile_reward.rs`). Ground truth reaches only the reward, the starts and the teacher.
+//! target in view and a fresh map, or (c) near a miss (a pose a turn or a few steps from a
+//! viewpoint, on a gathered STOP's episode with its map), mixed by `last_mile.stop_start_share`
+//! and `last_mile.near_start_share`; each ends at the policy's STOP or after
+//! `last_mile.budget_steps`. The reward is Eq. 7-9 (`last_mile_reward.rs`). Ground truth reaches only the reward, the starts and the teacher.
 
 use crate::env_snapshot::{read_snapshot, write_snapshot};
 use crate::error::{TrainError, TrainResult};
@@ -222,12 +223,33 @@ fn start_seed(j: u64) -> u64 {
     0x1a57_0000_0000_0000 ^ j
 }
 
-/// What start `j` is: a pool STOP (its index) or a random pose on a fresh train episode.
-fn plan(shared: &Shared, j: u64) -> (ChaCha8Rng, Option<usize>) {
+/// Where a start begins.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum StartKind {
+    /// At pool STOP `i`, with its map.
+    Pool(usize),
+    /// Near a viewpoint of pool STOP `i`'s episode, with its map (a near miss).
+    Near(usize),
+    /// At a random pose on a fresh train episode, with a fresh map.
+    Random,
+}
+
+/// What start `j` is (the draws of a run without near-miss starts are as before they existed).
+fn plan(shared: &Shared, j: u64) -> (ChaCha8Rng, StartKind) {
     let mut rng = ChaCha8Rng::seed_from_u64(shared.seed ^ start_seed(j));
-    let from_pool = !shared.pool.is_empty() && rng.random::<f32>() < shared.task.stop_start_share;
-    let index = from_pool.then(|| rng.random_range(0..shared.pool.len()));
-    (rng, index)
+    let task = &shared.task;
+    if shared.pool.is_empty() {
+        return (rng, StartKind::Random);
+    }
+    let u = rng.random::<f32>();
+    let kind = if u < task.stop_start_share {
+        StartKind::Pool(rng.random_range(0..shared.pool.len()))
+    } else if u < task.stop_start_share + task.near_start_share {
+        StartKind::Near(rng.random_range(0..shared.pool.len()))
+    } else {
+        StartKind::Random
+    };
+    (rng, kind)
 }
 
 impl Slot {
@@ -265,27 +287,28 @@ impl Slot {
     /// Begins start `j`: the episode, the pose, the map, the first percept.
     fn begin(&mut self, shared: &Shared, j: u64) -> TrainResult<()> {
         let t = Instant::now();
-        let (mut rng, from_pool) = plan(shared, j);
-        let k = match from_pool {
-            Some(i) => shared.pool[i].episode,
-            None => RANDOM_EPISODES + j,
+        let (mut rng, kind) = plan(shared, j);
+        let k = match kind {
+            StartKind::Pool(i) | StartKind::Near(i) => shared.pool[i].episode,
+            StartKind::Random => RANDOM_EPISODES + j,
         };
         let prepared = shared.prepared(k)?;
         let goal = prepared.episode.goal;
         self.env.reset_prepared(prepared)?;
         self.env.set_turn_angle_deg(shared.task.turn_deg);
-        match from_pool {
-            Some(i) => {
+        match kind {
+            StartKind::Pool(i) => {
                 self.env.place(shared.pool[i].pose)?;
-                if let Some(m) = &mut self.map {
-                    m.clone_from(&shared.pool[i].map);
-                }
             }
-            None => {
-                place_randomly(&mut self.env, &shared.task, &mut rng)?;
-                if let Some(m) = &mut self.map {
-                    m.reset();
-                }
+            StartKind::Near(i) => {
+                place_near(&mut self.env, &shared.task, shared.pool[i].pose, &mut rng)?
+            }
+            StartKind::Random => place_randomly(&mut self.env, &shared.task, &mut rng)?,
+        }
+        if let Some(m) = &mut self.map {
+            match kind {
+                StartKind::Pool(i) | StartKind::Near(i) => m.clone_from(&shared.pool[i].map),
+                StartKind::Random => m.reset(),
             }
         }
         self.sim_s += t.elapsed().as_secs_f64();
@@ -411,6 +434,44 @@ fn place_randomly(
             return Ok(());
         }
     }
+    Ok(())
+}
+
+/// Places the agent near a miss: at a random navigable pose whose geodesic distance to the
+/// nearest viewpoint is within `near_min_m`-`near_max_m`, around a random viewpoint, heading
+/// towards that viewpoint's candidate within `near_heading_deg`; at `fallback` (the pool STOP)
+/// when no try lands in the band.
+fn place_near(
+    env: &mut Env,
+    task: &LastMileTaskConfig,
+    fallback: Pose2,
+    rng: &mut ChaCha8Rng,
+) -> TrainResult<()> {
+    let spread = task.near_heading_deg.to_radians();
+    let (geometry, home) = (
+        env.geometry().expect("running"),
+        env.home().expect("running"),
+    );
+    let mut pose = fallback;
+    for _ in 0..RANDOM_TRIES {
+        let v = &geometry.viewpoints[rng.random_range(0..geometry.viewpoints.len())];
+        let r = rng.random_range(task.near_min_m..=task.near_max_m);
+        let p = v.viewpoint.position
+            + Vec2::from_angle(rng.random_range(0.0..std::f32::consts::TAU)) * r;
+        let d = geometry.field.distance_at(p);
+        if !home.nav.is_navigable(p) || !(task.near_min_m..=task.near_max_m).contains(&d) {
+            continue;
+        }
+        let to = home.objects[v.object].center.truncate() - p;
+        let yaw = to.y.atan2(to.x) + rng.random_range(-spread..=spread);
+        pose = Pose2 {
+            x: p.x,
+            y: p.y,
+            yaw,
+        };
+        break;
+    }
+    env.place(pose)?;
     Ok(())
 }
 

@@ -15,6 +15,19 @@ pub struct LastMileTaskConfig {
     /// Share of the episodes that start where Rule* called STOP on a train episode, with Rule*'s
     /// map; the rest start at a random pose near a candidate with the target in view (0.5).
     pub stop_start_share: f32,
+    /// Share of the episodes that start near a miss (ours): a gathered Rule* STOP's episode and
+    /// map, the agent moved to a random pose whose geodesic distance to the nearest viewpoint is
+    /// within `near_min_m`-`near_max_m`, heading towards a candidate within `near_heading_deg`:
+    /// a turn or a few steps from success, where Rule*'s failed STOPs that a last mile can mend
+    /// stand (0: none; at most 1 - `stop_start_share`).
+    pub near_start_share: f32,
+    /// Nearest geodesic distance of a near-miss start to a viewpoint, m (0.0).
+    pub near_min_m: f32,
+    /// Farthest geodesic distance of a near-miss start to a viewpoint, m (0.6).
+    pub near_max_m: f32,
+    /// Largest angle between a near-miss start's heading and the direction to the candidate,
+    /// degrees (90).
+    pub near_heading_deg: f32,
     /// Train episodes Rule* is run on to gather its STOP poses and maps (those that end at the
     /// step limit give none) (200).
     pub stop_episodes: u32,
@@ -52,6 +65,10 @@ impl Default for LastMileTaskConfig {
             budget_steps: 100,
             turn_deg: 15.0,
             stop_start_share: 0.5,
+            near_start_share: 0.0,
+            near_min_m: 0.0,
+            near_max_m: 0.6,
+            near_heading_deg: 90.0,
             stop_episodes: 200,
             random_min_m: 0.5,
             random_max_m: 3.0,
@@ -79,6 +96,25 @@ impl LastMileTaskConfig {
             self.stop_start_share,
             0.0,
             1.0,
+        )?;
+        check_f32(
+            "last_mile.near_start_share",
+            self.near_start_share,
+            0.0,
+            1.0 - self.stop_start_share,
+        )?;
+        check_f32("last_mile.near_min_m", self.near_min_m, 0.0, 5.0)?;
+        check_f32(
+            "last_mile.near_max_m",
+            self.near_max_m,
+            self.near_min_m,
+            5.0,
+        )?;
+        check_f32(
+            "last_mile.near_heading_deg",
+            self.near_heading_deg,
+            0.0,
+            180.0,
         )?;
         check_count("last_mile.stop_episodes", self.stop_episodes, 0, 100_000)?;
         check_f32("last_mile.random_min_m", self.random_min_m, 0.0, 10.0)?;

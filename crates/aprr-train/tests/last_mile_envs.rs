@@ -182,3 +182,41 @@ fn a_spent_budget_ends_with_the_stop_reward_when_asked() {
         }
     }
 }
+
+/// Near-miss starts (a gathered STOP's episode, moved to within 0.6 m geodesic of a viewpoint)
+/// are a few teacher steps from success: shorter last miles than random starts 0.5-3 m from a
+/// candidate (measured: 5.5 steps against 8.4), and most of them end in a rewarded STOP.
+#[test]
+fn near_miss_starts_are_a_few_steps_from_success() {
+    let steps = |near_share: f32| {
+        let mut c = config(0.0);
+        c.last_mile.near_start_share = near_share;
+        let mut envs = LastMileEnvs::new(&c).unwrap();
+        let ended: Vec<_> = drive(&mut envs, &c, 300)
+            .into_iter()
+            .filter_map(|i| i.episode)
+            .collect();
+        let ok = ended.iter().filter(|e| e.success).count();
+        let mean = ended.iter().map(|e| e.steps as f32).sum::<f32>() / ended.len() as f32;
+        (ok, ended.len(), mean)
+    };
+    let (ok, n, near) = steps(1.0);
+    let (_, _, random) = steps(0.0);
+    assert!(
+        n >= 20 && ok * 10 >= n * 8,
+        "{ok} of {n} near-miss starts succeed"
+    );
+    assert!(
+        near < 0.8 * random,
+        "mean steps: near {near}, random {random}"
+    );
+}
+
+/// A near-miss share above what the STOP starts leave is refused, naming the field.
+#[test]
+fn a_near_share_beyond_the_rest_is_refused() {
+    let mut c = config(0.6);
+    c.last_mile.near_start_share = 0.5;
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.contains("last_mile.near_start_share"), "{e}");
+}

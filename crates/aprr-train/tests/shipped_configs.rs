@@ -60,8 +60,8 @@ fn every_shipped_config_parses_and_validates() {
         }
     }
     // sim, map, rule, uniteam, detector, nine train configs (RL*: three, the last mile: four,
-    // APRR's two stages) and eleven experiments.
-    assert_eq!(checked, 25);
+    // APRR's two stages) and thirteen experiments.
+    assert_eq!(checked, 27);
 }
 
 #[test]

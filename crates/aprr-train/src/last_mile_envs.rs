@@ -4,7 +4,8 @@
 //! target in view and a fresh map, or (c) near a miss (a pose a turn or a few steps from a
 //! viewpoint, on a gathered STOP's episode with its map), mixed by `last_mile.stop_start_share`
 //! and `last_mile.near_start_share`; each ends at the policy's STOP or after
-//! `last_mile.budget_steps`. The reward is Eq. 7-9 (`last_mile_reward.rs`). Ground truth reaches only the reward, the starts and the teacher.
+//! `last_mile.budget_steps`. The reward is Eq. 7-9 (`last_mile_reward.rs`). Ground truth reaches
+//! only the reward, the starts and the teacher.
 
 use crate::env_snapshot::{read_snapshot, write_snapshot};
 use crate::error::{TrainError, TrainResult};
@@ -453,7 +454,12 @@ fn place_near(
         env.home().expect("running"),
     );
     let mut pose = fallback;
-    for _ in 0..RANDOM_TRIES {
+    let tries = if geometry.viewpoints.is_empty() {
+        0
+    } else {
+        RANDOM_TRIES
+    };
+    for _ in 0..tries {
         let v = &geometry.viewpoints[rng.random_range(0..geometry.viewpoints.len())];
         let r = rng.random_range(task.near_min_m..=task.near_max_m);
         let p = v.viewpoint.position

@@ -13,7 +13,8 @@ pub struct LastMileTaskConfig {
     /// Turn angle of TURN_LEFT / TURN_RIGHT, degrees (alpha: 15; 30 for the ablation).
     pub turn_deg: f32,
     /// Share of the episodes that start where Rule* called STOP on a train episode, with Rule*'s
-    /// map; the rest start at a random pose near a candidate with the target in view (0.5).
+    /// map; the rest (less `near_start_share`) start at a random pose near a candidate with the
+    /// target in view (0.5).
     pub stop_start_share: f32,
     /// Share of the episodes that start near a miss (ours): a gathered Rule* STOP's episode and
     /// map, the agent moved to a random pose whose geodesic distance to the nearest viewpoint is

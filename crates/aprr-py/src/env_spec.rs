@@ -1,14 +1,19 @@
 //! The arguments every environment constructor takes from Python, checked: a bad value is a
 //! `ValueError` naming the argument, the value and what is allowed.
 
+use crate::episode_stream::EpisodeStream;
 use crate::error::{AprrPyError, AprrPyResult};
+use crate::sim_env::SimEnv;
 use aprr_perception::PerceptionMode;
 use aprr_sim::{Episode, HomeLibrary, SimConfig, load_episodes_checked};
-use aprr_types::Split;
-use std::path::Path;
+use aprr_types::{Action, Split};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Largest accepted vector-environment size.
 pub const MAX_ENVS: usize = 1024;
+/// Largest accepted thread count.
+pub const MAX_THREADS: usize = 256;
 
 /// Parses a split name.
 pub fn parse_split(split: &str) -> AprrPyResult<Split> {
@@ -75,4 +80,57 @@ pub fn file_episodes(
         )));
     }
     Ok(episodes)
+}
+
+/// Checks a batch of action indices.
+pub fn parse_actions(actions: &[i64], n: usize) -> AprrPyResult<Vec<Action>> {
+    if actions.len() != n {
+        return Err(AprrPyError::Invalid(format!(
+            "actions: {} given for {n} environment(s); expected one per environment",
+            actions.len()
+        )));
+    }
+    actions
+        .iter()
+        .map(|&a| {
+            usize::try_from(a)
+                .ok()
+                .and_then(Action::from_index)
+                .ok_or_else(|| {
+                    AprrPyError::Invalid(format!(
+                        "action {a} is not an action; expected 0 (STOP), 1 (MOVE_FORWARD), \
+                         2 (TURN_LEFT) or 3 (TURN_RIGHT)"
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// The environments of a vector environment (arguments as Python gives them, checked):
+/// environment `i` of `num_envs` plays positions `i, i + num_envs, ...` of its stream. Also
+/// says whether they perceive (their observations hold the goal masks).
+pub fn build_envs(
+    num_envs: usize,
+    split: &str,
+    resolution: (usize, usize),
+    perception: Option<&str>,
+    seed: u64,
+    episodes_file: Option<PathBuf>,
+) -> AprrPyResult<(Vec<SimEnv>, bool)> {
+    check_count("num_envs", num_envs, MAX_ENVS)?;
+    let split = parse_split(split)?;
+    let mode = parse_perception(perception)?;
+    let sim = sim_config(resolution)?;
+    let library = Arc::new(HomeLibrary::new(SimConfig::default()));
+    let listed = episodes_file
+        .map(|f| file_episodes(&f, split, &library))
+        .transpose()?;
+    let n = num_envs as u64;
+    let envs = (0..n)
+        .map(|i| {
+            let stream = EpisodeStream::new(&library, split, listed.clone(), seed, i, n)?;
+            SimEnv::new(library.clone(), sim.clone(), mode, stream)
+        })
+        .collect::<AprrPyResult<Vec<_>>>()?;
+    Ok((envs, mode.is_some()))
 }

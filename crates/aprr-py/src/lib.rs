@@ -3,6 +3,7 @@
 //! Ground truth reaches Python only as the metrics at an episode's end and, when asked for, the
 //! privileged values in `info` (for reward shaping).
 
+mod async_core;
 mod builtin_agent;
 mod env_spec;
 mod episode_stream;
@@ -13,6 +14,7 @@ mod obs_arrays;
 mod percept_of_dict;
 mod python_agent;
 mod sim_env;
+mod step_return;
 mod vec_core;
 
 pub use error::{AprrPyError, AprrPyResult};
@@ -23,6 +25,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _aprr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vec_core::VecCore>()?;
+    m.add_class::<async_core::AsyncCore>()?;
     m.add_class::<builtin_agent::BuiltinAgent>()?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -97,6 +97,25 @@ impl ObsArrays {
             .collect()
     }
 
+    /// Copies the observation of the one-environment `src` (same shape and keys) into row `j`.
+    pub fn copy_row(&mut self, j: usize, src: &ObsArrays) {
+        fn row<T: Copy>(dst: &mut [T], j: usize, src: &[T]) {
+            let n = src.len();
+            dst[j * n..(j + 1) * n].copy_from_slice(src);
+        }
+        row(&mut self.rgb, j, &src.rgb);
+        row(&mut self.depth, j, &src.depth);
+        row(&mut self.gps, j, &src.gps);
+        row(&mut self.compass, j, &src.compass);
+        for (d, s) in self.goal.iter_mut().zip(&src.goal) {
+            row(d, j, s);
+        }
+        for (d, s) in self.mask.iter_mut().zip(&src.mask) {
+            row(d, j, s);
+        }
+        row(&mut self.confidence, j, &src.confidence);
+    }
+
     /// The batch as a dict of numpy arrays with a leading batch axis (`batched`) or without it
     /// (a single environment).
     pub fn into_dict(self, py: Python<'_>, batched: bool) -> PyResult<Bound<'_, PyDict>> {

@@ -2,30 +2,17 @@
 //! observations written straight into one batch of numpy arrays. The Python classes
 //! `aprr.ObjectNavEnv` (n = 1, no batch axis) and `aprr.VecObjectNavEnv` wrap it.
 
-use crate::env_spec::{
-    MAX_ENVS, check_count, file_episodes, parse_perception, parse_split, sim_config,
-};
-use crate::episode_stream::EpisodeStream;
+use crate::env_spec::{MAX_ENVS, MAX_THREADS, build_envs, check_count, parse_actions};
 use crate::error::{AprrPyError, AprrPyResult, guarded};
 use crate::obs_arrays::{ObsArrays, ObsSlot};
 use crate::sim_env::{SimEnv, StepOutcome};
-use aprr_sim::HomeLibrary;
-use aprr_types::Action;
-use numpy::{PyArray1, PyReadonlyArray1};
+use crate::step_return::{StepReturn, step_return};
+use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex};
-
-/// What `step` returns: observations, rewards, terminated, truncated, infos.
-type StepReturn<'py> = (
-    Bound<'py, PyDict>,
-    Bound<'py, PyArray1<f32>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyList>,
-);
+use std::sync::Mutex;
 
 /// The environments and their thread pool.
 struct Core {
@@ -64,22 +51,9 @@ impl VecCore {
         let core = guarded(|| {
             check_count("num_envs", num_envs, MAX_ENVS)?;
             let threads = threads.unwrap_or_else(|| num_envs.min(rayon::current_num_threads()));
-            check_count("threads", threads, 256)?;
-            let split = parse_split(split)?;
-            let mode = parse_perception(perception)?;
-            let sim = sim_config(resolution)?;
-            let library = Arc::new(HomeLibrary::new(aprr_sim::SimConfig::default()));
-            let listed = episodes_file
-                .map(|f| file_episodes(&f, split, &library))
-                .transpose()?;
-            let envs = (0..num_envs)
-                .map(|i| {
-                    let n = num_envs as u64;
-                    let stream =
-                        EpisodeStream::new(&library, split, listed.clone(), seed, i as u64, n)?;
-                    SimEnv::new(library.clone(), sim.clone(), mode, stream)
-                })
-                .collect::<AprrPyResult<Vec<_>>>()?;
+            check_count("threads", threads, MAX_THREADS)?;
+            let (envs, masks) =
+                build_envs(num_envs, split, resolution, perception, seed, episodes_file)?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -88,7 +62,7 @@ impl VecCore {
                 envs,
                 pool,
                 resolution,
-                masks: mode.is_some(),
+                masks,
             })
         })?;
         Ok(Self {
@@ -135,7 +109,7 @@ impl VecCore {
             }
         }
         let (arrays, outcomes) = py.detach(|| run_all(core, |env, slot| env.env.reset(slot)))?;
-        self.outputs(py, arrays, &outcomes)
+        step_return(py, arrays, &outcomes, self.batched, self.privileged)
             .map(|(o, _, _, _, i)| (o, i))
     }
 
@@ -164,7 +138,7 @@ impl VecCore {
                 }
             })
         })?;
-        self.outputs(py, arrays, &outcomes)
+        step_return(py, arrays, &outcomes, self.batched, self.privileged)
     }
 }
 
@@ -210,58 +184,8 @@ fn run_all(
     Ok((arrays, outcomes))
 }
 
-/// Checks a batch of action indices.
-fn parse_actions(actions: &[i64], n: usize) -> AprrPyResult<Vec<Action>> {
-    if actions.len() != n {
-        return Err(AprrPyError::Invalid(format!(
-            "actions: {} given for {n} environment(s); expected one per environment",
-            actions.len()
-        )));
-    }
-    actions
-        .iter()
-        .map(|&a| {
-            usize::try_from(a)
-                .ok()
-                .and_then(Action::from_index)
-                .ok_or_else(|| {
-                    AprrPyError::Invalid(format!(
-                        "action {a} is not an action; expected 0 (STOP), 1 (MOVE_FORWARD), \
-                         2 (TURN_LEFT) or 3 (TURN_RIGHT)"
-                    ))
-                })
-        })
-        .collect()
-}
-
 impl VecCore {
     fn lock(&self) -> std::sync::MutexGuard<'_, Core> {
         self.core.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    fn outputs<'py>(
-        &self,
-        py: Python<'py>,
-        arrays: ObsArrays,
-        outcomes: &[StepOutcome],
-    ) -> PyResult<StepReturn<'py>> {
-        let obs = arrays.into_dict(py, self.batched)?;
-        let reward: Vec<f32> = outcomes
-            .iter()
-            .map(|o| f32::from(u8::from(o.metrics.is_some_and(|m| m.success))))
-            .collect();
-        let terminated: Vec<bool> = outcomes.iter().map(|o| o.terminated).collect();
-        let truncated: Vec<bool> = outcomes.iter().map(|o| o.truncated).collect();
-        let infos = PyList::empty(py);
-        for o in outcomes {
-            infos.append(crate::info_dict::info_dict(py, o, self.privileged)?)?;
-        }
-        Ok((
-            obs,
-            PyArray1::from_vec(py, reward),
-            PyArray1::from_vec(py, terminated),
-            PyArray1::from_vec(py, truncated),
-            infos,
-        ))
     }
 }

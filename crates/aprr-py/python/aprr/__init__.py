@@ -1,5 +1,6 @@
 """aprr in Python: the built-in ObjectNav benchmark of APRR ("Active Perception Meets
-Rule-Guided RL") as a Gymnasium environment, a vectorised environment stepping in Rust threads,
+Rule-Guided RL") as a Gymnasium environment, a vectorised environment stepping in Rust threads (also in EnvPool's
+asynchronous mode),
 the built-in agents (Rule*, FBE, RL*) and the evaluator of ``aprr eval``.
 
     import gymnasium, aprr
@@ -10,12 +11,14 @@ import gymnasium
 
 from . import agents
 from ._aprr import MAX_DEPTH_M, OBJECT_CATEGORIES, RECEPTACLE_CATEGORIES, __version__
+from .async_vector import AsyncVecObjectNavEnv
 from .env import ACTIONS, ObjectNavEnv, observation_space
 from .evaluation import evaluate
 from .vector import VecObjectNavEnv
 
 __all__ = [
     "ACTIONS",
+    "AsyncVecObjectNavEnv",
     "MAX_DEPTH_M",
     "OBJECT_CATEGORIES",
     "RECEPTACLE_CATEGORIES",

@@ -34,6 +34,29 @@ class VecCore:
         self, actions: np.ndarray
     ) -> Tuple[dict, np.ndarray, np.ndarray, np.ndarray, List[dict]]: ...
 
+class AsyncCore:
+    def __init__(
+        self,
+        num_envs: int,
+        batch_size: int,
+        split: str,
+        resolution: Tuple[int, int],
+        perception: Optional[str],
+        seed: int,
+        episodes_file: Optional[str] = None,
+        threads: Optional[int] = None,
+        privileged: bool = False,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def batch_size(self) -> int: ...
+    def async_reset(self, seed: Optional[int] = None, episode: Optional[int] = None) -> None: ...
+    def send(self, actions: np.ndarray, env_ids: np.ndarray) -> None: ...
+    def recv(
+        self,
+    ) -> Tuple[Tuple[dict, np.ndarray, np.ndarray, np.ndarray, List[dict]], np.ndarray]: ...
+
 class BuiltinAgent:
     def __init__(self, kind: str, checkpoint: Optional[str] = None) -> None: ...
     @property

@@ -11,7 +11,12 @@ yardstick) and with ``--envs-per-thread N/T``, each thread stepping as many envi
 as the vector env's threads do, so that the second ratio is the cost of the binding alone (the
 first also holds what stepping several environments per thread costs the caches). With
 ``--repeat R`` the sides alternate R times (Rust, Rust with N/T, Python, ...), so a shared
-machine's drift falls on all; each round's ratios are printed and their medians are the result."""
+machine's drift falls on all; each round's ratios are printed and their medians are the result.
+
+The Python side runs twice too: ``VecObjectNavEnv.step`` (a synchronous batch: every step waits
+for the batch's slowest environment) and ``AsyncVecObjectNavEnv`` with ``--batch-size B``
+(default N/2; EnvPool's asynchronous mode: ``recv`` returns the first B environments to finish,
+``send`` gives them their actions), whose ``ratio_async`` is the one without the barrier."""
 
 from __future__ import annotations
 
@@ -24,6 +29,7 @@ import time
 
 import numpy as np
 
+from .async_vector import AsyncVecObjectNavEnv
 from .vector import VecObjectNavEnv
 
 
@@ -37,6 +43,20 @@ def python_steps_per_s(threads: int, envs: int, steps: int, resolution: tuple) -
     for _ in range(batches):
         env.step(moves[rng.integers(0, 4, envs)])
     return batches * envs / (time.perf_counter() - start)
+
+
+def python_async_steps_per_s(threads: int, envs: int, batch: int, steps: int,
+                             resolution: tuple) -> float:
+    env = AsyncVecObjectNavEnv(envs, batch_size=batch, split="val", resolution=resolution,
+                               perception=None, threads=threads)
+    rng = np.random.default_rng(0)
+    moves = np.array([1, 1, 2, 3], dtype=np.int64)
+    _, info = env.reset(seed=0)
+    batches = max(1, steps // batch)
+    start = time.perf_counter()
+    for _ in range(batches):
+        _, _, _, _, info = env.step(moves[rng.integers(0, 4, batch)], info["env_id"])
+    return batches * batch / (time.perf_counter() - start)
 
 
 def rust_steps_per_s(binary: str, threads: int, steps: int, resolution: tuple,
@@ -54,6 +74,8 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--envs", type=int, default=8, help="environments of the vector env")
+    p.add_argument("--batch-size", type=int, default=0,
+                   help="rows per recv of the asynchronous env (default: envs / 2)")
     p.add_argument("--steps", type=int, default=20000, help="steps in all, per side")
     p.add_argument("--resolution", default="160x120", help="HEIGHTxWIDTH")
     p.add_argument("--repeat", type=int, default=3, help="rounds of runs, alternating")
@@ -62,25 +84,32 @@ def main() -> None:
     a = p.parse_args()
     res = tuple(int(v) for v in a.resolution.split("x"))
     per_thread = max(1, -(-a.envs // a.threads))
+    batch = a.batch_size or max(1, a.envs // 2)
     rounds = []
     for _ in range(max(1, a.repeat)):
         rust = rust_steps_per_s(a.aprr, a.threads, a.steps, res)
         rust_n = rust_steps_per_s(a.aprr, a.threads, a.steps, res, per_thread)
         py = python_steps_per_s(a.threads, a.envs, a.steps, res)
-        rounds.append((rust, rust_n, py))
+        py_async = python_async_steps_per_s(a.threads, a.envs, batch, a.steps, res)
+        rounds.append((rust, rust_n, py, py_async))
         print(json.dumps({"rust_steps_per_s": round(rust, 1),
                           "rust_same_envs_steps_per_s": round(rust_n, 1),
                           "python_steps_per_s": round(py, 1),
-                          "ratio": round(py / rust, 3), "ratio_same_envs": round(py / rust_n, 3)}),
+                          "python_async_steps_per_s": round(py_async, 1),
+                          "ratio": round(py / rust, 3), "ratio_same_envs": round(py / rust_n, 3),
+                          "ratio_async": round(py_async / rust, 3)}),
               flush=True)
     med = statistics.median
     print(json.dumps({"resolution": a.resolution, "threads": a.threads, "envs": a.envs,
+                      "async_batch_size": batch,
                       "rust_envs_per_thread": per_thread, "rounds": len(rounds),
-                      "median_rust_steps_per_s": round(med(r for r, _, _ in rounds), 1),
-                      "median_rust_same_envs_steps_per_s": round(med(n for _, n, _ in rounds), 1),
-                      "median_python_steps_per_s": round(med(p for _, _, p in rounds), 1),
-                      "median_ratio": round(med(p / r for r, _, p in rounds), 3),
-                      "median_ratio_same_envs": round(med(p / n for _, n, p in rounds), 3)}))
+                      "median_rust_steps_per_s": round(med(r[0] for r in rounds), 1),
+                      "median_rust_same_envs_steps_per_s": round(med(r[1] for r in rounds), 1),
+                      "median_python_steps_per_s": round(med(r[2] for r in rounds), 1),
+                      "median_python_async_steps_per_s": round(med(r[3] for r in rounds), 1),
+                      "median_ratio": round(med(r[2] / r[0] for r in rounds), 3),
+                      "median_ratio_same_envs": round(med(r[2] / r[1] for r in rounds), 3),
+                      "median_ratio_async": round(med(r[3] / r[0] for r in rounds), 3)}))
 
 
 if __name__ == "__main__":

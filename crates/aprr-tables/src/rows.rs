@@ -140,7 +140,7 @@ pub const ROWS: &[Row] = &[
         ..row("uniteam", "UniTeam", &[1])
     },
     Row {
-        eval_args: &["--agent", "rl", "--checkpoint", KUZHUM],
+        eval_args: &["--agent", "rl", "--checkpoint", KUZHUM, "--name", "KuzHum"],
         needs: &[KUZHUM],
         paper: [None, paper_sr(40.2, "YS*+Detic")],
         ..row("kuzhum", "KuzHum", &[1])

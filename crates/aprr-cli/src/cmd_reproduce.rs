@@ -1,6 +1,8 @@
 //! `aprr reproduce`: every row of the paper's Tables 1 and 2 that the project can run, in both
 //! perception modes, each as the `aprr eval` of that row into its own resumable run directory,
-//! then `tables.md`, `tables.json` and `tables.png` (crate `aprr-tables`).
+//! then `tables.md`, `tables.json` and `tables.png` (crate `aprr-tables`), and `timing.json`:
+//! per row this invocation's wall seconds and its episodes' summed wall seconds (recorded with
+//! each episode, so a resumed row still says what it cost), and both totals.
 
 use anyhow::{Context, Result, bail};
 use aprr_eval::{EpisodeResult, evaluate, read_results};
@@ -238,11 +240,17 @@ pub fn run(a: Args) -> Result<()> {
     let finished = run_jobs(&a, &jobs)?;
     let mut runs = Vec::new();
     let mut timing = serde_json::Map::new();
+    let mut episode_wall_total = 0.0;
     for (&(row, mode), (outcome, wall)) in jobs.iter().zip(finished) {
         let run_dir = format!("runs/{}", row.run_name(mode));
         let out = a.out.join(&run_dir);
         let command = eval_args(&a, row, mode, &out, false, None)?.join(" ");
-        timing.insert(run_dir.clone(), wall.into());
+        let episode_wall: f64 = outcome.iter().flatten().map(|r| r.wall_s).sum();
+        episode_wall_total += episode_wall;
+        timing.insert(
+            run_dir.clone(),
+            serde_json::json!({ "wall_s": wall, "episode_wall_s": episode_wall }),
+        );
         runs.push(RowRun {
             row,
             mode,
@@ -259,11 +267,13 @@ pub fn run(a: Args) -> Result<()> {
     }
     let total = start.elapsed().as_secs_f64();
     timing.insert("total".into(), total.into());
+    timing.insert("episode_wall_s".into(), episode_wall_total.into());
     let timing_path = a.out.join("timing.json");
     std::fs::write(&timing_path, serde_json::to_string_pretty(&timing)? + "\n")
         .with_context(|| format!("writing {}", timing_path.display()))?;
     println!(
-        "wrote {0}/tables.md, tables.json, tables.png, timing.json ({total:.0} s in all)",
+        "wrote {0}/tables.md, tables.json, tables.png, timing.json ({total:.0} s in all; the \
+         rows' episodes took {episode_wall_total:.0} s, on whichever invocations ran them)",
         a.out.display()
     );
     Ok(())

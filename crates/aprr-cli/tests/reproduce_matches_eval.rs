@@ -76,8 +76,19 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
     );
     assert!(out.join("tables.png").is_file());
     let json = std::fs::read_to_string(out.join("tables.json")).unwrap();
+    let timing = || -> (f64, f64) {
+        let t: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap())
+                .unwrap();
+        let row = t["runs/uniteam-det"]["episode_wall_s"].as_f64().unwrap();
+        (row, t["episode_wall_s"].as_f64().unwrap())
+    };
+    let first = timing();
     let (ok, text) = aprr(&reproduce);
     assert!(ok, "{text}");
+    // A resumed row runs nothing, and still reports what its episodes cost.
+    assert!(first.0 > 0.0 && first.1 >= first.0, "{first:?}");
+    assert_eq!(timing(), first);
     assert_eq!(
         std::fs::read_to_string(out.join("tables.json")).unwrap(),
         json

@@ -9,7 +9,7 @@
 //! Finished episodes reset on the environment's next `send` (its action ignored), as the
 //! synchronous vector env's next-step autoreset does.
 
-use crate::env_spec::{MAX_THREADS, build_envs, check_count, parse_actions};
+use crate::env_spec::{build_envs, check_count, parse_actions, thread_count};
 use crate::error::{AprrPyError, AprrPyResult, guarded};
 use crate::obs_arrays::ObsArrays;
 use crate::sim_env::{SimEnv, StepOutcome};
@@ -95,9 +95,7 @@ impl AsyncCore {
             let (envs, masks) =
                 build_envs(num_envs, split, resolution, perception, seed, episodes_file)?;
             check_count("batch_size", batch_size, num_envs)?;
-            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let threads = threads.unwrap_or_else(|| num_envs.min(cores));
-            check_count("threads", threads, MAX_THREADS)?;
+            let threads = thread_count(threads, num_envs)?;
             let (h, w) = resolution;
             let shared = Arc::new(Shared {
                 cells: envs

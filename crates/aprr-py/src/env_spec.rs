@@ -82,6 +82,14 @@ pub fn file_episodes(
     Ok(episodes)
 }
 
+/// The thread count: `threads`, or by default one per environment up to rayon's thread count
+/// (the cores, or `RAYON_NUM_THREADS`); checked against `1..=MAX_THREADS`.
+pub fn thread_count(threads: Option<usize>, num_envs: usize) -> AprrPyResult<usize> {
+    let threads = threads.unwrap_or_else(|| num_envs.min(rayon::current_num_threads()));
+    check_count("threads", threads, MAX_THREADS)?;
+    Ok(threads)
+}
+
 /// Checks a batch of action indices.
 pub fn parse_actions(actions: &[i64], n: usize) -> AprrPyResult<Vec<Action>> {
     if actions.len() != n {

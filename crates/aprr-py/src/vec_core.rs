@@ -2,7 +2,7 @@
 //! observations written straight into one batch of numpy arrays. The Python classes
 //! `aprr.ObjectNavEnv` (n = 1, no batch axis) and `aprr.VecObjectNavEnv` wrap it.
 
-use crate::env_spec::{MAX_ENVS, MAX_THREADS, build_envs, check_count, parse_actions};
+use crate::env_spec::{build_envs, parse_actions, thread_count};
 use crate::error::{AprrPyError, AprrPyResult, guarded};
 use crate::obs_arrays::{ObsArrays, ObsSlot};
 use crate::sim_env::{SimEnv, StepOutcome};
@@ -49,11 +49,9 @@ impl VecCore {
         autoreset: bool,
     ) -> PyResult<Self> {
         let core = guarded(|| {
-            check_count("num_envs", num_envs, MAX_ENVS)?;
-            let threads = threads.unwrap_or_else(|| num_envs.min(rayon::current_num_threads()));
-            check_count("threads", threads, MAX_THREADS)?;
             let (envs, masks) =
                 build_envs(num_envs, split, resolution, perception, seed, episodes_file)?;
+            let threads = thread_count(threads, num_envs)?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()

@@ -152,4 +152,12 @@ impl LabelSource for CorridorEnvs {
         }
         true
     }
+
+    /// A STOP succeeds at the last cell.
+    fn stop_successes(&self, out: &mut [bool]) -> bool {
+        for (s, &p) in out.iter_mut().zip(&self.pos) {
+            *s = p + 1 == self.length;
+        }
+        true
+    }
 }

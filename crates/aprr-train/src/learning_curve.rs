@@ -169,7 +169,7 @@ fn phase_spans(metrics: &[UpdateMetrics]) -> Vec<(&str, f64, f64)> {
 /// The light colour a phase is shaded with.
 fn phase_colour(phase: &str) -> RGBColor {
     match phase {
-        "bc" | "decision-critic" => RGBColor(255, 236, 210),
+        "bc" | "decision-critic" | "critic-warmup" => RGBColor(255, 236, 210),
         "ppo" | "decision" => RGBColor(222, 235, 255),
         _ => RGBColor(226, 246, 226),
     }
@@ -182,6 +182,7 @@ fn phase_name(phase: &str) -> &str {
         "ppo" => "PPO",
         "stop-head" => "STOP head",
         "decision-critic" => "Decision Net's critic alone",
+        "critic-warmup" => "critic alone (actor frozen)",
         "decision" => "Decision Net (PPO on lambda)",
         other => other,
     }

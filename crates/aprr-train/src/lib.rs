@@ -4,6 +4,7 @@
 //! checkpoints, `metrics.jsonl` and learning curves.
 
 mod corridor;
+mod critic_warmup;
 mod decision_checkpoint;
 mod decision_run;
 mod decision_trainer;

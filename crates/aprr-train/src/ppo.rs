@@ -5,12 +5,16 @@
 //! clipping and an Adam step; with `ppo.target_kl`, no further epoch once an epoch's last
 //! minibatch moved the policy farther than that (CleanRL's `target_kl`).
 
-use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss};
+use crate::error::TrainResult;
+use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
 use crate::rollout::gather;
 use crate::trainer::Trainer;
 use crate::training_phase::TrainingPhase;
 use crate::update_metrics::UpdateMetrics;
 use crate::vec_env::VecEnv;
+use aprr_policy::burn::prelude::*;
+use aprr_policy::burn::tensor::activation::log_softmax;
+use aprr_policy::{MIN_PROB, PolicyStep, gated_distribution, gated_distribution_tensor};
 
 /// PPO on the task's reward.
 pub(crate) struct Ppo;
@@ -62,9 +66,48 @@ impl PpoStats {
     }
 }
 
+/// The distribution PPO's rollouts sample from: the actor's `probs`, or with
+/// `ppo.stop_by_head` their gate by the STOP head's probability `stop` (A_rl).
+pub(crate) fn ppo_distribution<E: VecEnv>(
+    t: &Trainer<E>,
+    probs: [f32; 4],
+    stop: Option<f32>,
+) -> [f32; 4] {
+    if t.config.ppo.stop_by_head {
+        gated_distribution(&probs, stop)
+    } else {
+        probs
+    }
+}
+
+/// The log-probabilities `[b, 4]` of the policy PPO trains, from the actor's `logits` of the
+/// rollout samples `index`: their log-softmax, or with `ppo.stop_by_head` the log of their gate
+/// by the rollout's STOP-head probabilities (held fixed: PPO does not train the head).
+fn log_probs<E: VecEnv>(t: &Trainer<E>, logits: Tensor<2>, index: &[usize]) -> Tensor<2> {
+    if t.config.ppo.stop_by_head {
+        let q = gather(&t.rollout.stop_prob, index);
+        gated_distribution_tensor(logits, Some(&q))
+            .clamp_min(MIN_PROB)
+            .log()
+    } else {
+        log_softmax(logits, 1)
+    }
+}
+
 impl<E: VecEnv> TrainingPhase<E> for Ppo {
     fn name(&self) -> &'static str {
         "ppo"
+    }
+
+    fn label_step(&self, t: &mut Trainer<E>, out: &PolicyStep) -> TrainResult<()> {
+        if t.config.ppo.stop_by_head {
+            t.rollout.stop_prob.extend_from_slice(&out.stop);
+        }
+        Ok(())
+    }
+
+    fn distribution(&self, t: &Trainer<E>, probs: [f32; 4], stop: Option<f32>) -> [f32; 4] {
+        ppo_distribution(t, probs, stop)
     }
 
     fn learn(
@@ -97,7 +140,8 @@ impl<E: VecEnv> TrainingPhase<E> for Ppo {
                     advantages: &adv,
                     returns: &returns,
                 };
-                let loss = ppo_loss(out.logits, out.values, &targets, &coefficients);
+                let logp_all = log_probs(t, out.logits, &index);
+                let loss = ppo_loss_of_log_probs(logp_all, out.values, &targets, &coefficients);
                 // Backward, global-norm clip, Adam step.
                 let norm = t.gradient_step(loss.total.clone());
                 [

@@ -106,6 +106,17 @@ pub struct PpoConfig {
     /// Stop an update's epochs once an epoch ends with an approximate KL above this (CleanRL's
     /// `target_kl`; 0 = off, DD-PPO's setting) (0).
     pub target_kl: f32,
+    /// PPO updates at the start of the phase that train the critic head alone on the detached
+    /// LSTM states, the actor frozen (ours, for a warm-started policy: the critic learns the
+    /// policy's values before its advantages steer the actor) (0).
+    pub critic_warmup_updates: u64,
+    /// Act and learn with the STOP head's gate (ours; needs `net.stop_head` > 0): the rollout
+    /// samples from APRR's A_rl (`aprr_policy::gated_distribution`: STOP gets the head's
+    /// probability q when q >= 0.5, else nothing; the actor's moves share the rest) and PPO's
+    /// log-probabilities are that distribution's, so the actor learns the moves and the
+    /// head, which PPO does not train, keeps deciding where to stop (false: the actor's softmax
+    /// over all four actions, habitat-baselines').
+    pub stop_by_head: bool,
 }
 
 /// Behaviour cloning / DAgger from Rule* (ours, not the paper's RL*).
@@ -245,6 +256,8 @@ impl Default for PpoConfig {
             clip_value_loss: true,
             normalize_advantages: true,
             target_kl: 0.0,
+            critic_warmup_updates: 0,
+            stop_by_head: false,
         }
     }
 }
@@ -380,6 +393,14 @@ impl TrainConfig {
         check_f32("ppo.gamma", p.gamma, 0.0, 1.0).map_err(range)?;
         check_f32("ppo.gae_lambda", p.gae_lambda, 0.0, 1.0).map_err(range)?;
         check_f32("ppo.target_kl", p.target_kl, 0.0, 10.0).map_err(range)?;
+        if p.stop_by_head && self.net.stop_head == 0 {
+            return Err(TrainError::Config {
+                field: "ppo.stop_by_head".into(),
+                message: "= true needs a STOP head: net.stop_head > 0 (and init_weights with a \
+                          trained head)"
+                    .into(),
+            });
+        }
         self.validate_imitation()?;
         self.validate_stop_head()?;
         let t = &self.task;

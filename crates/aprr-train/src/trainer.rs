@@ -4,6 +4,7 @@
 //! `imitation.rs`, `stop_head_training.rs`) with `epochs` passes of minibatches of whole
 //! environment sequences, each a gradient step with global-norm clipping.
 
+use crate::critic_warmup::CriticWarmup;
 use crate::error::TrainResult;
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
@@ -251,7 +252,7 @@ impl<E: VecEnv> Trainer<E> {
 
     /// What this update trains: the STOP head for the first `stop_head.env_steps`, then the
     /// expert's imitation for the first `imitation.env_steps` (the two never share a run), then
-    /// PPO.
+    /// the critic alone for `ppo.critic_warmup_updates` updates, then PPO.
     fn phase<'a>(&self) -> &'a dyn TrainingPhase<E>
     where
         E: 'a,
@@ -260,9 +261,23 @@ impl<E: VecEnv> Trainer<E> {
             &StopHeadTraining
         } else if self.env_steps < self.config.imitation.env_steps {
             &Imitation
+        } else if self.env_steps < self.critic_warmup_end() {
+            &CriticWarmup
         } else {
             &Ppo
         }
+    }
+
+    /// The environment step at which the critic's warm-up ends: `ppo.critic_warmup_updates`
+    /// updates after the first that is not STOP-head training or imitation.
+    fn critic_warmup_end(&self) -> u64 {
+        let b = self.config.batch_steps();
+        let start = self
+            .config
+            .stop_head
+            .env_steps
+            .max(self.config.imitation.env_steps);
+        start.div_ceil(b) * b + self.config.ppo.critic_warmup_updates * b
     }
 
     /// Steps the environments `rollout_steps` times with the phase's actions (drawn from the
@@ -291,6 +306,7 @@ impl<E: VecEnv> Trainer<E> {
             phase.label_step(self, &out)?;
             for (i, a) in actions.iter_mut().enumerate() {
                 let p: [f32; 4] = out.probs[4 * i..4 * i + 4].try_into().expect("4 actions");
+                let p = phase.distribution(self, p, out.stop.get(i).copied());
                 let sampled = choose(&p, selection, &mut self.rng);
                 let (executed, stored) = phase.act(self, i, sampled);
                 *a = executed;

@@ -33,6 +33,13 @@ pub(crate) trait TrainingPhase<E: VecEnv> {
         Ok(())
     }
 
+    /// The distribution the rollout samples from, given the actor's `probs` and the STOP head's
+    /// probability `stop` (when the network has a head): `probs` unless the phase gates them.
+    fn distribution(&self, trainer: &Trainer<E>, probs: [f32; 4], stop: Option<f32>) -> [f32; 4] {
+        let _ = (trainer, stop);
+        probs
+    }
+
     /// The action environment `env` executes and the one the rollout stores (whose
     /// log-probability it keeps), given the policy's sample.
     fn act(&self, trainer: &mut Trainer<E>, env: usize, sampled: Action) -> (Action, Action) {

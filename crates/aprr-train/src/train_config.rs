@@ -396,9 +396,10 @@ impl TrainConfig {
         if p.stop_by_head && self.net.stop_head == 0 {
             return Err(TrainError::Config {
                 field: "ppo.stop_by_head".into(),
-                message: "= true needs a STOP head: net.stop_head > 0 (and init_weights with a \
+                message:
+                    "is true, which needs a STOP head: net.stop_head > 0 (and init_weights with a \
                           trained head)"
-                    .into(),
+                        .into(),
             });
         }
         self.validate_imitation()?;

@@ -148,6 +148,10 @@ fn bad_configs_name_the_file_and_the_field() {
         ("[imitation]\nvalue_coef = -1.0\n", "imitation.value_coef"),
         ("[stop_head]\nenv_steps = 10\n", "net.stop_head > 0"),
         (
+            "[ppo]\nstop_by_head = true\n",
+            "ppo.stop_by_head: is true, which needs a STOP head",
+        ),
+        (
             "[stop_head]\nenv_steps = 10\n[net]\nstop_head = 8\n",
             "set init_weights",
         ),

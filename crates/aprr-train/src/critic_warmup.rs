@@ -6,8 +6,6 @@
 //! returns, as cloning's is).
 
 use crate::ppo::ppo_distribution;
-use crate::ppo_loss::value_regression;
-use crate::rollout::gather;
 use crate::trainer::Trainer;
 use crate::training_phase::TrainingPhase;
 use crate::update_metrics::UpdateMetrics;
@@ -35,9 +33,7 @@ impl<E: VecEnv> TrainingPhase<E> for CriticWarmup {
         let value_coef = t.config.ppo.value_coef;
         let [value_loss, grad_norm] = t.epochs(|t, envs| {
             let (hidden, index) = t.hidden_sequences(envs);
-            let values = t.model.heads(hidden.detach()).values;
-            let loss = value_regression(values, &gather(returns, &index));
-            let value = loss.clone().into_scalar::<f32>();
+            let (loss, value) = t.critic_loss(hidden, &index, returns);
             let norm = t.gradient_step(loss * value_coef);
             [value, norm]
         });

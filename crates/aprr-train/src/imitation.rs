@@ -6,7 +6,7 @@
 //! loss shapes only the critic head and never the trunk the actor imitates with.
 
 use crate::error::{TrainError, TrainResult};
-use crate::ppo_loss::{bc_loss, value_regression};
+use crate::ppo_loss::bc_loss;
 use crate::rollout::gather;
 use crate::trainer::Trainer;
 use crate::training_phase::TrainingPhase;
@@ -85,9 +85,7 @@ impl<E: VecEnv> TrainingPhase<E> for Imitation {
             let actions = gather(&t.rollout.actions, &index);
             let (ce_loss, ce, acc) = bc_loss(logits, &actions, &gather(&weights, &index));
             let (total, value) = if value_coef > 0.0 {
-                let values = t.model.heads(hidden.detach()).values;
-                let v = value_regression(values, &gather(returns, &index));
-                let value = v.clone().into_scalar::<f32>();
+                let (v, value) = t.critic_loss(hidden, &index, returns);
                 (ce_loss + v * value_coef, value)
             } else {
                 (ce_loss, 0.0)

@@ -10,6 +10,7 @@ use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
 use crate::imitation::Imitation;
 use crate::ppo::Ppo;
+use crate::ppo_loss::value_regression;
 use crate::rollout::{Rollout, explained_variance, gather};
 use crate::stop_head_training::StopHeadTraining;
 use crate::train_config::TrainConfig;
@@ -400,6 +401,20 @@ impl<E: VecEnv> Trainer<E> {
     pub(crate) fn hidden_sequences(&self, envs: &[usize]) -> (Tensor<2>, Vec<usize>) {
         let (_, _, hidden, index) = self.sequences_of(&self.model, &self.device, envs);
         (hidden, index)
+    }
+
+    /// The critic head's value loss on the LSTM states `hidden` detached (its gradient reaches
+    /// the critic head alone) against the `returns` of the rollout samples `index`, and its value.
+    pub(crate) fn critic_loss(
+        &self,
+        hidden: Tensor<2>,
+        index: &[usize],
+        returns: &[f32],
+    ) -> (Tensor<1>, f32) {
+        let values = self.model.heads(hidden.detach()).values;
+        let loss = value_regression(values, &gather(returns, index));
+        let value = loss.clone().into_scalar::<f32>();
+        (loss, value)
     }
 
     /// The observations of `envs`, the features `model` (on `device`) reads from them and its

@@ -2,60 +2,13 @@
 //! within a fixed seeded budget; a run interrupted by a checkpoint and resumed gives the same
 //! result as an uninterrupted one.
 
-use aprr_policy::NetConfig;
 use aprr_train::{
-    CorridorEnvs, ImitationConfig, OptimizerConfig, PpoConfig, TrainConfig, Trainer, UpdateMetrics,
-    load_train_checkpoint, save_train_checkpoint,
+    CorridorEnvs, ImitationConfig, TrainConfig, Trainer, UpdateMetrics, load_train_checkpoint,
+    save_train_checkpoint,
 };
 
-/// The tests of this file run one at a time: burn's CPU kernels share rayon's pool, and a
-/// sibling test's load there changes how float reductions are split, hence the last bits of the
-/// results the resume test compares.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn config() -> TrainConfig {
-    TrainConfig {
-        seed: 7,
-        num_envs: 8,
-        rollout_steps: 32,
-        total_env_steps: 8 * 32 * 150,
-        optimizer: OptimizerConfig {
-            lr: 2e-3,
-            epochs: 4,
-            minibatches: 2,
-            max_grad_norm: 0.5,
-            ..OptimizerConfig::default()
-        },
-        ppo: PpoConfig {
-            entropy_coef: 0.01,
-            ..PpoConfig::default()
-        },
-        net: NetConfig {
-            image_height: 17,
-            image_width: 17,
-            conv_channels: [4, 8, 8],
-            image_features: 16,
-            pose_features: 8,
-            goal_embedding: 2,
-            action_embedding: 4,
-            hidden: 16,
-            ..NetConfig::default()
-        },
-        ..TrainConfig::default()
-    }
-}
-
-fn envs() -> CorridorEnvs {
-    CorridorEnvs::new(8, 5, 20)
-}
-
-fn run(trainer: &mut Trainer<CorridorEnvs>, updates: u64) -> Vec<UpdateMetrics> {
-    (0..updates).map(|_| trainer.update().unwrap()).collect()
-}
+mod common;
+use common::{config, envs, run, serial};
 
 #[test]
 fn success_rises_from_chance_to_over_90_percent() {

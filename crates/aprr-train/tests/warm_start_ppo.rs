@@ -5,53 +5,16 @@
 
 use aprr_policy::{NetConfig, ObsBatch, Policy};
 use aprr_train::{
-    CorridorEnvs, ImitationConfig, OptimizerConfig, PpoConfig, StopHeadTrainingConfig, TrainConfig,
-    Trainer, UpdateMetrics, save_train_checkpoint,
+    CorridorEnvs, ImitationConfig, PpoConfig, StopHeadTrainingConfig, TrainConfig, Trainer,
+    UpdateMetrics, save_train_checkpoint,
 };
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::{config, envs, run, serial};
+
 fn net() -> NetConfig {
-    NetConfig {
-        image_height: 17,
-        image_width: 17,
-        conv_channels: [4, 8, 8],
-        image_features: 16,
-        pose_features: 8,
-        goal_embedding: 2,
-        action_embedding: 4,
-        hidden: 16,
-        ..NetConfig::default()
-    }
-}
-
-fn config() -> TrainConfig {
-    TrainConfig {
-        seed: 7,
-        num_envs: 8,
-        rollout_steps: 32,
-        total_env_steps: 8 * 32 * 200,
-        optimizer: OptimizerConfig {
-            lr: 2e-3,
-            epochs: 4,
-            minibatches: 2,
-            max_grad_norm: 0.5,
-            ..OptimizerConfig::default()
-        },
-        ppo: PpoConfig {
-            entropy_coef: 0.01,
-            ..PpoConfig::default()
-        },
-        net: net(),
-        ..TrainConfig::default()
-    }
-}
-
-fn envs() -> CorridorEnvs {
-    CorridorEnvs::new(8, 5, 20)
-}
-
-fn run(trainer: &mut Trainer<CorridorEnvs>, updates: u64) -> Vec<UpdateMetrics> {
-    (0..updates).map(|_| trainer.update().unwrap()).collect()
+    config().net
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -98,6 +61,7 @@ fn mean_success(ms: &[UpdateMetrics]) -> f32 {
 
 #[test]
 fn critic_warmup_leaves_the_actor_then_ppo_improves_the_warm_start() {
+    let _serial = serial();
     let dir = scratch("critic");
     let weights = cloned(&dir, 6, net());
     let c = TrainConfig {
@@ -164,6 +128,7 @@ fn cloned_with_head(dir: &Path) -> PathBuf {
 
 #[test]
 fn ppo_through_the_stop_heads_gate_lets_the_head_stop_and_the_actor_move() {
+    let _serial = serial();
     let dir = scratch("gate");
     let weights = cloned_with_head(&dir);
     let gated = |stop_by_head: bool| TrainConfig {

@@ -113,7 +113,8 @@ pub struct Args {
     /// APRR's lambda: `learned` (the Decision Net), `fixed:X` with X in [0, 1] (ablations:
     /// `fixed:0` is Rule* as the Rule Model, `fixed:1` the learned policy alone) or `visits:K`
     /// (the paper's public code's hard switch: the policy while the agent's cell was visited more
-    /// than K times). APRR picks the argmax of A_final unless `--rl-actions sample`.
+    /// than K times). With `--rl-actions auto` APRR samples from A_final (as it trains) unless
+    /// lambda is `fixed:0` or `visits:K` (then the argmax); `greedy` or `sample` choose.
     #[arg(long, default_value = "learned")]
     lambda: String,
     /// The method's name in summaries and tables (default: from --agent and --last-mile, e.g.

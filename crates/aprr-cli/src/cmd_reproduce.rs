@@ -383,3 +383,33 @@ fn retrain_rows(a: &Args, rows: &[&'static Row]) -> Result<Vec<SeedRun>> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aprr_tables::ROWS;
+
+    #[test]
+    fn a_row_without_its_files_or_its_agent_is_not_available_and_says_why() {
+        let rule = ROWS.iter().find(|r| r.key == "rule").unwrap();
+        assert_eq!(unavailable(rule), None);
+        let unshipped = Row {
+            needs: &["models/never_shipped.safetensors"],
+            ..*rule
+        };
+        assert_eq!(
+            unavailable(&unshipped).as_deref(),
+            Some("models/never_shipped.safetensors is not shipped yet")
+        );
+        let missing = Row {
+            missing: Some("its agent is not built yet"),
+            ..*rule
+        };
+        assert_eq!(
+            unavailable(&missing).as_deref(),
+            Some("its agent is not built yet")
+        );
+        let line = describe(&Err(unavailable(&missing).unwrap()));
+        assert_eq!(line, "not available: its agent is not built yet");
+    }
+}

@@ -1,6 +1,6 @@
 //! `aprr reproduce` runs each row as the `aprr eval` of that row: the same episode lines (wall
-//! times aside); a resumed reproduce writes the same tables; a row the project lacks is listed as
-//! not available, never dropped.
+//! times aside); a resumed reproduce writes the same tables. (A row the project lacks is listed
+//! as not available, never dropped: `cmd_reproduce`'s unit tests.)
 
 mod common;
 use common::aprr;
@@ -65,9 +65,27 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         episode_lines(&out.join("runs/uniteam-det")),
         episode_lines(&eval)
     );
+    // APRR's row samples from A_final with the shipped weights: what `--agent aprr` does.
+    let eval_aprr = tmp("eval-aprr");
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "aprr",
+        "--split",
+        "val",
+        "--episodes",
+        "2",
+        "--out",
+        eval_aprr.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert_eq!(
+        episode_lines(&out.join("runs/aprr-explore-gt")),
+        episode_lines(&eval_aprr)
+    );
     let tables = std::fs::read_to_string(out.join("tables.md")).unwrap();
     assert!(
-        tables.contains("| APRR exploration (Rule*'s approach) (ours) | sim-det | not available: "),
+        tables.contains("| APRR exploration (Rule*'s approach) (ours) | sim-det | "),
         "{tables}"
     );
     assert!(
@@ -108,4 +126,7 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         !ok && text.contains("no row `nope`; the rows are fbe, polo"),
         "{text}"
     );
+    for d in [out, eval, eval_aprr] {
+        std::fs::remove_dir_all(d).ok();
+    }
 }

@@ -230,7 +230,8 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
 }
 
 /// APRR's exploration agent: the checkpoint's policy (and Decision Net), Rule* as its Rule
-/// Model, the argmax of A_final unless `--rl-actions sample`.
+/// Model, choosing from A_final as `--rl-actions` says (for `auto`, see
+/// [`aprr_policy::aprr_selection`]).
 fn make_aprr(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     if !config.checkpoint.exists() {
         return Err(EvalError::Invalid(format!(
@@ -240,15 +241,11 @@ fn make_aprr(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
             config.checkpoint.display()
         )));
     }
-    let selection = match config.rl_actions {
-        ActionSelection::Auto => ActionSelection::Greedy,
-        s => s,
-    };
     let agent = AprrAgent::from_checkpoint(
         &config.checkpoint,
         config.rule.clone(),
         config.lambda,
-        selection,
+        config.rl_actions,
     )
     .map_err(|e| EvalError::Invalid(e.to_string()))?;
     Ok(Box::new(agent))

@@ -103,7 +103,8 @@ pub struct AprrAgent {
 impl AprrAgent {
     /// From a checkpoint: an `aprr-explore` file (policy + Decision Net) or, with a fixed
     /// lambda only, a plain policy (`aprr-policy`, e.g. stage 1 or RL*). `rule` configures the
-    /// Rule Model; `selection` is `greedy` (the argmax of A_final) or `sample`.
+    /// Rule Model; `selection` is `greedy` (the argmax of A_final), `sample` or `auto`
+    /// ([`aprr_selection`]).
     pub fn from_checkpoint(
         path: &Path,
         rule: RuleConfig,
@@ -138,9 +139,10 @@ impl AprrAgent {
         lambda: LambdaMode,
         selection: ActionSelection,
     ) -> PolicyResult<Self> {
+        let selection = aprr_selection(selection, lambda);
         if !matches!(selection, ActionSelection::Greedy | ActionSelection::Sample) {
             return Err(PolicyError::Config(format!(
-                "APRR chooses from A_final by `greedy` or `sample`, not {selection:?}"
+                "APRR chooses from A_final by `auto`, `greedy` or `sample`, not {selection:?}"
             )));
         }
         let rule = RuleAgent::new(rule).map_err(|e| PolicyError::Config(e.to_string()))?;
@@ -185,6 +187,19 @@ impl AprrAgent {
         append_decision_input(&d.config, &h, a_rl, a_rule, map, steps, stats, inputs);
         let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
         crate::to_vec(sigmoid(out.lambda_logits))[0]
+    }
+}
+
+/// What `auto` means for APRR: sampling from A_final wherever the learned policy has a say (a
+/// learned lambda, or a fixed one above 0), as both training stages do (its argmax lost 22.7 SR
+/// points on train episodes, docs/lab-notes.md, session 19), and the argmax for lambda fixed at
+/// 0 (Rule* exactly) and the visit-count switch. Other selections are kept as given.
+pub fn aprr_selection(selection: ActionSelection, lambda: LambdaMode) -> ActionSelection {
+    match (selection, lambda) {
+        (ActionSelection::Auto, LambdaMode::Learned) => ActionSelection::Sample,
+        (ActionSelection::Auto, LambdaMode::Fixed(v)) if v > 0.0 => ActionSelection::Sample,
+        (ActionSelection::Auto, _) => ActionSelection::Greedy,
+        (s, _) => s,
     }
 }
 
@@ -273,6 +288,18 @@ mod tests {
             let e = bad.parse::<LambdaMode>().unwrap_err();
             assert!(e.contains("expected `learned`"), "{bad}: {e}");
         }
+    }
+
+    #[test]
+    fn auto_samples_where_the_policy_has_a_say_and_takes_rule_stars_argmax_otherwise() {
+        use ActionSelection::{Auto, Greedy, Sample};
+        let auto = |l| aprr_selection(Auto, l);
+        assert_eq!(auto(LambdaMode::Learned), Sample);
+        assert_eq!(auto(LambdaMode::Fixed(1.0)), Sample);
+        assert_eq!(auto(LambdaMode::Fixed(0.0)), Greedy);
+        assert_eq!(auto(LambdaMode::VisitSwitch(25)), Greedy);
+        assert_eq!(aprr_selection(Greedy, LambdaMode::Learned), Greedy);
+        assert_eq!(aprr_selection(Sample, LambdaMode::Fixed(0.0)), Sample);
     }
 
     #[test]

@@ -24,7 +24,7 @@ mod visit_stats;
 pub use actor_critic::{
     ActorCritic, ActorCriticOutput, LstmState, float_tensor, int_tensor, to_vec,
 };
-pub use aprr_agent::{AprrAgent, LambdaMode, MixtureTrace};
+pub use aprr_agent::{AprrAgent, LambdaMode, MixtureTrace, aprr_selection};
 pub use aprr_checkpoint::{
     APRR_FORMAT, APRR_VERSION, AprrMeta, AprrNet, load_aprr_checkpoint, save_aprr_checkpoint,
 };

@@ -244,3 +244,31 @@ pub fn markdown(t: &Tables) -> String {
     commands(&mut s, t);
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rows::ROWS;
+    use crate::tables::RowRun;
+    use aprr_perception::PerceptionMode;
+
+    #[test]
+    fn a_row_that_was_not_run_is_listed_with_why_never_dropped() {
+        let row = ROWS.iter().find(|r| r.key == "aprr-explore").unwrap();
+        let runs = [RowRun {
+            row,
+            mode: PerceptionMode::SimDetector,
+            run_dir: "runs/aprr-explore-det".into(),
+            command: "aprr eval --agent aprr".into(),
+            outcome: Err("models/aprr_explore.safetensors is not shipped yet".into()),
+        }];
+        let md = markdown(&Tables::build(10, &runs));
+        assert!(
+            md.contains(
+                "| APRR exploration (Rule*'s approach) (ours) | sim-det | not available: \
+                 models/aprr_explore.safetensors is not shipped yet |"
+            ),
+            "{md}"
+        );
+    }
+}

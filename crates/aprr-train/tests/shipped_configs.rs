@@ -60,8 +60,8 @@ fn every_shipped_config_parses_and_validates() {
         }
     }
     // sim, map, rule, uniteam, detector, ten train configs (RL*: three, the last mile: four,
-    // APRR's two stages, KuzHum) and fifteen experiments.
-    assert_eq!(checked, 30);
+    // APRR's two stages, KuzHum) and sixteen experiments.
+    assert_eq!(checked, 31);
 }
 
 #[test]
@@ -95,6 +95,14 @@ fn the_shipped_model_configs_resolve_to_what_its_runs_were_trained_with() {
         (
             "configs/last_mile_alpha30_stophead.toml",
             "models/runs/last_mile_alpha30_stophead/config.toml",
+        ),
+        (
+            "configs/aprr_stage1.toml",
+            "models/runs/aprr_stage1/config.toml",
+        ),
+        (
+            "configs/aprr_stage2.toml",
+            "models/runs/aprr_stage2/config.toml",
         ),
     ] {
         assert_eq!(

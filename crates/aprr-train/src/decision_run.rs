@@ -1,18 +1,20 @@
 //! A stage-2 run in a directory, laid out like every training run (`config.toml`,
 //! `metrics.jsonl` with lambda's mean and spread per update, learning curves, `checkpoint/`,
-//! `model.safetensors`, here an `aprr-explore` file for `aprr eval --agent aprr`), and
+//! `model.safetensors`, here an `aprr-explore` file for `aprr eval --agent aprr`; `snapshots/`
+//! with `snapshot_every`), and
 //! `lambda_fd.png`, lambda against F and D over the last rollout; `resume` continues from
 //! `checkpoint/`.
 
 use crate::decision_checkpoint::{load_decision_checkpoint, save_decision_checkpoint};
 use crate::decision_trainer::DecisionTrainer;
-use crate::error::{TrainResult, io_error};
+use crate::error::TrainResult;
 use crate::lambda_plot::write_lambda_plot;
 use crate::learning_curve::write_learning_curves;
 use crate::objectnav_envs::ObjectNavEnvs;
 use crate::train_config::TrainConfig;
 use crate::train_run::{
-    RunOptions, append_metric, open_run_dir, progress_bar, read_metrics, write_metrics,
+    RunOptions, append_metric, open_run_dir, progress_bar, publish_model, read_metrics,
+    write_metrics,
 };
 use crate::update_metrics::UpdateMetrics;
 
@@ -62,9 +64,7 @@ pub fn run_decision_training(
         if at_checkpoint {
             let dir = out.join("checkpoint");
             save_decision_checkpoint(&trainer, &dir)?;
-            let from = dir.join("model.safetensors");
-            let bytes = std::fs::read(&from).map_err(io_error(&from))?;
-            aprr_run_dir::atomic_write(&out.join("model.safetensors"), &bytes)?;
+            publish_model(out, &config, trainer.updates(), trainer.env_steps())?;
             write_learning_curves(out, &options.name, &history)?;
             let title = format!(
                 "{}: lambda over update {}'s rollout",

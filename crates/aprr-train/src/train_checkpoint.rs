@@ -108,12 +108,13 @@ pub(crate) fn read_trainer_file(
     let comparable = |c: &TrainConfig| TrainConfig {
         total_env_steps: 0,
         checkpoint_every: 1,
+        snapshot_every: 0,
         ..c.clone()
     };
     if comparable(&file.config) != comparable(config) {
         return Err(bad(
-            "the checkpoint was trained with another config (only total_env_steps and \
-             checkpoint_every may change on resume)"
+            "the checkpoint was trained with another config (only total_env_steps, \
+             checkpoint_every and snapshot_every may change on resume)"
                 .into(),
         ));
     }

@@ -26,6 +26,10 @@ pub struct TrainConfig {
     pub total_env_steps: u64,
     /// Write a checkpoint every this many updates (10).
     pub checkpoint_every: u64,
+    /// Also keep the network of every this many updates as `snapshots/model_<env
+    /// steps>.safetensors` (0: none; a multiple of `checkpoint_every`), to pick a point of the
+    /// run afterwards on train episodes.
+    pub snapshot_every: u64,
     /// Weights (a `model.safetensors` or checkpoint written by `aprr train`, same `[net]`) to
     /// start from instead of the seed's initialisation; `""` = none. Counters, optimizer and
     /// schedules start fresh.
@@ -312,6 +316,7 @@ impl Default for TrainConfig {
             rollout_steps: 128,
             total_env_steps: 2_000_000,
             checkpoint_every: 10,
+            snapshot_every: 0,
             init_weights: String::new(),
             optimizer: OptimizerConfig::default(),
             ppo: PpoConfig::default(),
@@ -373,6 +378,15 @@ impl TrainConfig {
         check_count("rollout_steps", self.rollout_steps, 1, 100_000).map_err(range)?;
         check_count("total_env_steps", self.total_env_steps, 1, u64::MAX).map_err(range)?;
         check_count("checkpoint_every", self.checkpoint_every, 1, u64::MAX).map_err(range)?;
+        if !self.snapshot_every.is_multiple_of(self.checkpoint_every) {
+            return Err(TrainError::Config {
+                field: "snapshot_every".into(),
+                message: format!(
+                    "{} is not a multiple of checkpoint_every = {} (0: no snapshots)",
+                    self.snapshot_every, self.checkpoint_every
+                ),
+            });
+        }
         check_positive("optimizer.lr", o.lr, 1.0).map_err(range)?;
         check_positive("optimizer.adam_eps", o.adam_eps, 1.0).map_err(range)?;
         check_positive("optimizer.max_grad_norm", o.max_grad_norm, 1e6).map_err(range)?;

@@ -1,6 +1,7 @@
 //! A training run in a directory: `config.toml`, `metrics.jsonl` (one line per update),
 //! `learning_curve.svg`, `checkpoint/` (every `checkpoint_every` updates and at the end) and
-//! `model.safetensors` (the latest network, for `aprr eval --agent rl --checkpoint`). With
+//! `model.safetensors` (the latest network, for `aprr eval --agent rl --checkpoint`), with
+//! `snapshot_every` also `snapshots/model_<env steps>.safetensors`. With
 //! `resume`, the run continues from `checkpoint/` exactly as if it had not stopped.
 
 use crate::error::{TrainError, TrainResult, io_error};
@@ -82,6 +83,7 @@ pub fn run_training<E: VecEnv>(
         history.push(m);
         if trainer.updates() % config.checkpoint_every == 0 || trainer.finished() {
             checkpoint(&trainer, out, &options.name, &history)?;
+            publish_model(out, &config, trainer.updates(), trainer.env_steps())?;
         }
     }
     bar.finish_and_clear();
@@ -114,12 +116,28 @@ fn checkpoint<E: VecEnv>(
     name: &str,
     history: &[UpdateMetrics],
 ) -> TrainResult<()> {
-    let dir = out.join("checkpoint");
-    save_train_checkpoint(trainer, &dir)?;
-    let from = dir.join("model.safetensors");
+    save_train_checkpoint(trainer, &out.join("checkpoint"))?;
+    write_learning_curves(out, name, history)
+}
+
+/// Copies the checkpoint's network (just written) to `model.safetensors` and, at a multiple of
+/// `snapshot_every` updates, to `snapshots/model_<env steps>.safetensors`.
+pub(crate) fn publish_model(
+    out: &Path,
+    config: &TrainConfig,
+    updates: u64,
+    env_steps: u64,
+) -> TrainResult<()> {
+    let from = out.join("checkpoint/model.safetensors");
     let bytes = std::fs::read(&from).map_err(io_error(&from))?;
     aprr_run_dir::atomic_write(&out.join("model.safetensors"), &bytes)?;
-    write_learning_curves(out, name, history)
+    if config.snapshot_every > 0 && updates.is_multiple_of(config.snapshot_every) {
+        let dir = out.join("snapshots");
+        std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
+        let path = dir.join(format!("model_{env_steps}.safetensors"));
+        aprr_run_dir::atomic_write(&path, &bytes)?;
+    }
+    Ok(())
 }
 
 pub(crate) fn progress_bar(options: &RunOptions, config: &TrainConfig, done: u64) -> ProgressBar {

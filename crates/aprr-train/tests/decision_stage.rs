@@ -91,8 +91,12 @@ fn stage_two_resumes_exactly_and_writes_both_networks() {
     let d = dir("resume");
     let c = config(&d, net());
     let whole = d.join("whole");
+    let snapshots = TrainConfig {
+        snapshot_every: 1,
+        ..c.clone()
+    };
     let all = run_decision_training(
-        c.clone(),
+        snapshots,
         ObjectNavEnvs::new(&c).unwrap(),
         &options(&whole, false),
     )
@@ -116,13 +120,30 @@ fn stage_two_resumes_exactly_and_writes_both_networks() {
         &options(&parts, false),
     )
     .unwrap();
+    // Snapshots may change on resume: this session keeps one at update 2.
     let resumed = run_decision_training(
-        c.clone(),
+        TrainConfig {
+            snapshot_every: 2,
+            ..c.clone()
+        },
         ObjectNavEnvs::new(&c).unwrap(),
         &options(&parts, true),
     )
     .unwrap();
     assert_eq!(learned(&resumed), learned(&all));
+    // A snapshot per update, the last the run's model; the resumed run kept update 2's alone.
+    let read = |p: PathBuf| std::fs::read(p).unwrap();
+    let snaps = whole.join("snapshots");
+    assert!(snaps.join("model_32.safetensors").is_file());
+    assert_eq!(
+        read(snaps.join("model_64.safetensors")),
+        read(whole.join("model.safetensors"))
+    );
+    let kept: Vec<_> = std::fs::read_dir(parts.join("snapshots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(kept, ["model_64.safetensors"]);
 
     // The run's model holds the untouched stage-1 policy and the trained Decision Net.
     let (aprr, meta) =

@@ -60,8 +60,8 @@ fn every_shipped_config_parses_and_validates() {
         }
     }
     // sim, map, rule, uniteam, detector, ten train configs (RL*: three, the last mile: four,
-    // APRR's two stages, KuzHum) and sixteen experiments.
-    assert_eq!(checked, 31);
+    // APRR's two stages, KuzHum) and seventeen experiments.
+    assert_eq!(checked, 32);
 }
 
 #[test]
@@ -145,6 +145,10 @@ fn bad_configs_name_the_file_and_the_field() {
         ("[task]\nheading_within_m = -1.0\n", "task.heading_within_m"),
         ("learning_rate = 1.0\n", "unknown field"),
         ("[ppo]\ngamma = 1.5\n", "gamma"),
+        (
+            "checkpoint_every = 5\nsnapshot_every = 12\n",
+            "snapshot_every: 12 is not a multiple of checkpoint_every = 5",
+        ),
         (
             "[imitation]\nexpert_share_end = 2.0\n",
             "imitation.expert_share_end",

@@ -23,7 +23,8 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_values_t = [1u8, 2])]
     tables: Vec<u8>,
     /// Only these rows (keys, comma-separated: fbe, polo, uniteam, kuzhum, rule, rule-lm, rl,
-    /// rl-lm, aprr, aprr-conf0.3, aprr-alpha30, rule-conf0.3, rule-lm-alpha30, rule-greedy-lm).
+    /// rl-lm, aprr, aprr-conf0.3, aprr-alpha30, aprr-explore, aprr-lambda1, rule-conf0.3,
+    /// rule-lm-alpha30, rule-greedy-lm).
     #[arg(long, value_delimiter = ',')]
     rows: Option<Vec<String>>,
     /// Output directory: `runs/<row>-<gt|det>/` per row, and the tables.
@@ -411,5 +412,23 @@ mod tests {
         );
         let line = describe(&Err(unavailable(&missing).unwrap()));
         assert_eq!(line, "not available: its agent is not built yet");
+    }
+
+    #[test]
+    fn the_rows_help_names_every_row_of_the_catalogue() {
+        use clap::CommandFactory;
+        let command = Args::command();
+        let rows = command
+            .get_arguments()
+            .find(|a| a.get_id() == "rows")
+            .and_then(|a| a.get_help())
+            .map(|h| h.to_string())
+            .unwrap();
+        let named: Vec<&str> = rows
+            .split(|c: char| c == ',' || c == ':' || c == '(' || c == ')' || c.is_whitespace())
+            .collect();
+        for row in ROWS {
+            assert!(named.contains(&row.key), "{} missing from: {rows}", row.key);
+        }
     }
 }

@@ -1,11 +1,11 @@
-//! `_aprr.BuiltinAgent`: Rule*, FBE or RL* as a habitat-style Python agent (`reset()`,
+//! `_aprr.BuiltinAgent`: Rule*, FBE, RL* or APRR's exploration as a habitat-style Python agent (`reset()`,
 //! `act(observations) -> action`), for comparison and as a teacher. `aprr.evaluate` runs a
 //! built-in agent in Rust directly (the same episodes.jsonl as `aprr eval`).
 
 use crate::error::{AprrPyError, AprrPyResult, guarded};
 use crate::percept_of_dict::percept_of_dict;
 use aprr_agent::{Agent, AgentKind, Percept, RuleAgent, RuleConfig};
-use aprr_policy::{ActionSelection, RlAgent};
+use aprr_policy::{ActionSelection, AprrAgent, LambdaMode, RlAgent};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
@@ -17,14 +17,25 @@ pub fn builtin_kind(kind: &str) -> AprrPyResult<AgentKind> {
         "rule" => Ok(AgentKind::Rule),
         "fbe" => Ok(AgentKind::Fbe),
         "rl" => Ok(AgentKind::Rl),
+        "aprr" => Ok(AgentKind::Aprr),
         other => Err(AprrPyError::Invalid(format!(
-            "kind: {other:?} is not a built-in agent here; expected \"rule\" (Rule*), \"fbe\" \
-             or \"rl\" (RL*, with a checkpoint)"
+            "kind: {other:?} is not a built-in agent here; expected \"rule\" (Rule*), \"fbe\", \
+             \"rl\" (RL*, with a checkpoint) or \"aprr\" (APRR's exploration, with a checkpoint)"
         ))),
     }
 }
 
-/// Builds the agent of `kind` (`checkpoint` for RL*).
+/// The shipped checkpoint of `kind`, relative to the repository root (unused by Rule* and FBE).
+pub fn default_checkpoint(kind: AgentKind) -> PathBuf {
+    PathBuf::from(match kind {
+        AgentKind::Aprr => "models/aprr_explore.safetensors",
+        _ => "models/rl_star.safetensors",
+    })
+}
+
+/// Builds the agent of `kind` (`checkpoint` for RL* and APRR; APRR as `aprr eval --agent aprr`
+/// runs it: the learned lambda, actions sampled from A_final, Rule*'s default config as its Rule
+/// Model).
 pub fn make_builtin(kind: AgentKind, checkpoint: &Path) -> AprrPyResult<Box<dyn Agent>> {
     let invalid = |e: &dyn std::fmt::Display| AprrPyError::Invalid(e.to_string());
     Ok(match kind {
@@ -35,10 +46,26 @@ pub fn make_builtin(kind: AgentKind, checkpoint: &Path) -> AprrPyResult<Box<dyn 
         _ => {
             if !checkpoint.exists() {
                 return Err(AprrPyError::Invalid(format!(
-                    "checkpoint: {} does not exist (the shipped RL* is models/rl_star.safetensors \
-                     in the repository)",
-                    checkpoint.display()
+                    "checkpoint: {} does not exist (the shipped {} is {} in the repository)",
+                    checkpoint.display(),
+                    if kind == AgentKind::Aprr {
+                        "APRR"
+                    } else {
+                        "RL*"
+                    },
+                    default_checkpoint(kind).display()
                 )));
+            }
+            if kind == AgentKind::Aprr {
+                return Ok(Box::new(
+                    AprrAgent::from_checkpoint(
+                        checkpoint,
+                        RuleConfig::default(),
+                        LambdaMode::Learned,
+                        ActionSelection::Auto,
+                    )
+                    .map_err(|e| invalid(&e))?,
+                ));
             }
             Box::new(
                 RlAgent::from_checkpoint(checkpoint, ActionSelection::Auto)
@@ -68,7 +95,7 @@ impl BuiltinAgent {
     #[pyo3(signature = (kind, checkpoint=None))]
     fn new(kind: &str, checkpoint: Option<PathBuf>) -> PyResult<Self> {
         let kind = builtin_kind(kind)?;
-        let checkpoint = checkpoint.unwrap_or_else(|| PathBuf::from("models/rl_star.safetensors"));
+        let checkpoint = checkpoint.unwrap_or_else(|| default_checkpoint(kind));
         let agent = guarded(|| make_builtin(kind, &checkpoint))?;
         Ok(Self {
             kind,
@@ -77,13 +104,13 @@ impl BuiltinAgent {
         })
     }
 
-    /// `"rule"`, `"fbe"` or `"rl"`.
+    /// `"rule"`, `"fbe"`, `"rl"` or `"aprr"`.
     #[getter]
     fn kind(&self) -> &'static str {
         self.kind.name()
     }
 
-    /// The RL* checkpoint (unused by Rule* and FBE).
+    /// The RL* or APRR checkpoint (unused by Rule* and FBE).
     #[getter]
     fn checkpoint(&self) -> PathBuf {
         self.checkpoint.clone()

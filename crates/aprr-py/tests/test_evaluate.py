@@ -76,9 +76,28 @@ def test_rl_star_acts_from_python(root):
     assert agent.act(obs) in range(4)
 
 
+def test_aprr_from_python_equals_the_cli(tmp_path, aprr_binary, root):
+    checkpoint = str(root / "models" / "aprr_explore.safetensors")
+    subprocess.run(
+        [str(aprr_binary), "eval", "--agent", "aprr", "--checkpoint", checkpoint, "--split", "val",
+         "--episodes", "1", "--threads", "1", "--out", str(tmp_path / "cli")],
+        check=True, cwd=root, capture_output=True,
+    )
+    summary = aprr.evaluate(aprr.agents.APRR(checkpoint), split="val", episodes=1, out=tmp_path / "py")
+    assert summary["episodes"] == 1
+    assert _rows(tmp_path / "py" / "episodes.jsonl") == _rows(tmp_path / "cli" / "episodes.jsonl")
+    agent = aprr.agents.APRR(checkpoint)
+    env = aprr.ObjectNavEnv(split="val", perception="gt")
+    obs, _ = env.reset()
+    agent.reset()
+    assert agent.act(obs) in range(4)
+
+
 def test_missing_checkpoint_and_bad_requests_are_value_errors(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         aprr.agents.RLStar("/no/such.safetensors")
+    with pytest.raises(ValueError, match="shipped APRR"):
+        aprr.agents.APRR("/no/such.safetensors")
     with pytest.raises(ValueError, match="needs a number"):
         aprr.evaluate(aprr.agents.RuleStar(), split="train", out=tmp_path)
     with pytest.raises(ValueError, match="perception"):

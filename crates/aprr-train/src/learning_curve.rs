@@ -19,6 +19,8 @@ const STOP_WINDOW: usize = 10;
 
 /// Picture size (pixels).
 const SIZE: (u32, u32) = (900, 620);
+/// Width of one character of a phase name (12 px font), pixels: an estimate, generous.
+const LABEL_CHAR_PX: f64 = 7.0;
 
 /// A run's learning curves.
 struct LearningCurve<'a> {
@@ -120,18 +122,29 @@ fn draw<DB: DrawingBackend>(
             .label_style((FONT, 12))
             .draw()
             .map_err(e)?;
-        for (phase, x0, x1) in phase_spans(metrics) {
-            let colour = phase_colour(phase);
+        let spans = phase_spans(metrics);
+        for &(phase, x0, x1) in &spans {
             chart
                 .draw_series(std::iter::once(Rectangle::new(
                     [(x0, lo), (x1, hi * 1.05)],
-                    colour.filled(),
+                    phase_colour(phase).filled(),
                 )))
                 .map_err(e)?;
+        }
+        // Names after all bands, so no band covers one; a name that would run into the one
+        // before it goes a line lower.
+        let width_px = chart.plotting_area().dim_in_pixel().0.max(1) as f64;
+        let text_width = |name: &str| name.len() as f64 * LABEL_CHAR_PX * steps / width_px;
+        let starts: Vec<f64> = spans.iter().map(|&(_, x0, _)| x0).collect();
+        let line_height = (hi * 1.05 - lo) * 0.08;
+        for (&(phase, x0, _), line) in spans
+            .iter()
+            .zip(label_lines(&starts, |i| text_width(phase_name(spans[i].0))))
+        {
             chart
                 .draw_series(std::iter::once(Text::new(
                     phase_name(phase).to_string(),
-                    (x0 + steps * 0.005, hi * 1.02),
+                    (x0 + steps * 0.005, hi * 1.02 - line as f64 * line_height),
                     (FONT, 12).into_font(),
                 )))
                 .map_err(e)?;
@@ -164,6 +177,24 @@ fn phase_spans(metrics: &[UpdateMetrics]) -> Vec<(&str, f64, f64)> {
         from = x;
     }
     spans
+}
+
+/// The line (0 = top) of each label starting at `starts[i]` (ascending) and `width(i)` wide:
+/// the first line whose previous label ends before it starts.
+fn label_lines(starts: &[f64], width: impl Fn(usize) -> f64) -> Vec<usize> {
+    let mut ends: Vec<f64> = Vec::new();
+    starts
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let line = ends.iter().position(|&end| end <= x).unwrap_or(ends.len());
+            if line == ends.len() {
+                ends.push(0.0);
+            }
+            ends[line] = x + width(i);
+            line
+        })
+        .collect()
 }
 
 /// The light colour a phase is shaded with.
@@ -218,6 +249,14 @@ mod tests {
         assert_eq!(ys[1], 1.0);
         assert_eq!(ys[2], 0.5);
         assert!(windowed(&ms[1..2], |m| m.stop_precision as f64, 2)[0].is_nan());
+    }
+
+    #[test]
+    fn a_label_that_would_overlap_the_one_before_goes_a_line_lower() {
+        // Labels 30 wide from 0, 10 (overlaps the first), 40 (after the first: its line), and
+        // 45 (the first line is taken again up to 70, the second ends at 40).
+        let lines = label_lines(&[0.0, 10.0, 40.0, 45.0], |_| 30.0);
+        assert_eq!(lines, [0, 1, 0, 1]);
     }
 
     #[test]

@@ -60,8 +60,8 @@ fn every_shipped_config_parses_and_validates() {
         }
     }
     // sim, map, rule, uniteam, detector, ten train configs (RL*: three, the last mile: four,
-    // APRR's two stages, KuzHum) and seventeen experiments.
-    assert_eq!(checked, 32);
+    // APRR's two stages, KuzHum) and nineteen experiments.
+    assert_eq!(checked, 34);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 """aprr in Python: the built-in ObjectNav benchmark of APRR ("Active Perception Meets
 Rule-Guided RL") as a Gymnasium environment, a vectorised environment stepping in Rust threads (also in EnvPool's
 asynchronous mode),
-the built-in agents (Rule*, FBE, RL*) and the evaluator of ``aprr eval``.
+the built-in agents (Rule*, FBE, RL*, APRR) and the evaluator of ``aprr eval``.
 
     import gymnasium, aprr
     env = gymnasium.make("aprr/ObjectNav-v0", split="train", perception="gt")

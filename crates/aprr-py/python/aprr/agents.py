@@ -49,3 +49,13 @@ class RLStar(_Builtin):
 
     def __init__(self, checkpoint: str = "models/rl_star.safetensors") -> None:
         super().__init__("rl", checkpoint)
+
+
+class APRR(_Builtin):
+    """APRR's exploration (the paper's method without its last mile): the learned policy and
+    Rule* mixed by the Decision Net, actions sampled from A_final as ``aprr eval --agent aprr``
+    does (``checkpoint``: the shipped ``models/aprr_explore.safetensors`` of the repository,
+    relative to the working directory)."""
+
+    def __init__(self, checkpoint: str = "models/aprr_explore.safetensors") -> None:
+        super().__init__("aprr", checkpoint)

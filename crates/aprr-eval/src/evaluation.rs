@@ -16,6 +16,7 @@ use crate::error::{EvalError, EvalResult, io_error};
 use crate::report::{Summary, markdown_table, summarize};
 use crate::run_episode::{LastMileRun, run_episode_observed};
 use crate::run_manifest::RunManifest;
+use crate::shipped::{LAST_MILE, POLO_PRIOR, shipped_checkpoint};
 use crate::viz::write_viz;
 use aprr_agent::{
     Agent, AgentKind, GreedyConfig, GreedyLastMile, LastMile, LastMileConfig, LastMileKind,
@@ -114,10 +115,7 @@ impl EvalConfig {
         Self {
             agent,
             rule: RuleConfig::default(),
-            checkpoint: PathBuf::from(match agent {
-                AgentKind::Aprr => "models/aprr_explore.safetensors",
-                _ => "models/rl_star.safetensors",
-            }),
+            checkpoint: shipped_checkpoint(agent),
             rl_actions: ActionSelection::Auto,
             perception,
             sim: SimConfig::default(),
@@ -131,9 +129,9 @@ impl EvalConfig {
             last_mile: LastMileKind::None,
             last_mile_config: LastMileConfig::default(),
             greedy: GreedyConfig::default(),
-            last_mile_checkpoint: PathBuf::from("models/last_mile.safetensors"),
+            last_mile_checkpoint: PathBuf::from(LAST_MILE),
             last_mile_actions: ActionSelection::Auto,
-            polo_prior: PathBuf::from("models/polo_prior.json"),
+            polo_prior: PathBuf::from(POLO_PRIOR),
             lambda: LambdaMode::Learned,
             name: None,
             external: None,

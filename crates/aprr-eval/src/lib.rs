@@ -10,6 +10,7 @@ mod paired;
 mod report;
 mod run_episode;
 mod run_manifest;
+mod shipped;
 mod viz;
 
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
@@ -25,4 +26,7 @@ pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
 pub use run_episode::{LastMileRun, Trajectory, run_episode, run_episode_observed};
 pub use run_manifest::{RUN_MANIFEST_VERSION, RunManifest};
+pub use shipped::{
+    APRR_EXPLORE, LAST_MILE, LAST_MILE_ALPHA30, POLO_PRIOR, RL_STAR, shipped_checkpoint,
+};
 pub use viz::save_rgb;

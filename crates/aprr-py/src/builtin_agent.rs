@@ -5,6 +5,7 @@
 use crate::error::{AprrPyError, AprrPyResult, guarded};
 use crate::percept_of_dict::percept_of_dict;
 use aprr_agent::{Agent, AgentKind, Percept, RuleAgent, RuleConfig};
+use aprr_eval::shipped_checkpoint;
 use aprr_policy::{ActionSelection, AprrAgent, LambdaMode, RlAgent};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -23,14 +24,6 @@ pub fn builtin_kind(kind: &str) -> AprrPyResult<AgentKind> {
              \"rl\" (RL*, with a checkpoint) or \"aprr\" (APRR's exploration, with a checkpoint)"
         ))),
     }
-}
-
-/// The shipped checkpoint of `kind`, relative to the repository root (unused by Rule* and FBE).
-pub fn default_checkpoint(kind: AgentKind) -> PathBuf {
-    PathBuf::from(match kind {
-        AgentKind::Aprr => "models/aprr_explore.safetensors",
-        _ => "models/rl_star.safetensors",
-    })
 }
 
 /// Builds the agent of `kind` (`checkpoint` for RL* and APRR; APRR as `aprr eval --agent aprr`
@@ -53,7 +46,7 @@ pub fn make_builtin(kind: AgentKind, checkpoint: &Path) -> AprrPyResult<Box<dyn 
                     } else {
                         "RL*"
                     },
-                    default_checkpoint(kind).display()
+                    shipped_checkpoint(kind).display()
                 )));
             }
             if kind == AgentKind::Aprr {
@@ -95,7 +88,7 @@ impl BuiltinAgent {
     #[pyo3(signature = (kind, checkpoint=None))]
     fn new(kind: &str, checkpoint: Option<PathBuf>) -> PyResult<Self> {
         let kind = builtin_kind(kind)?;
-        let checkpoint = checkpoint.unwrap_or_else(|| default_checkpoint(kind));
+        let checkpoint = checkpoint.unwrap_or_else(|| shipped_checkpoint(kind));
         let agent = guarded(|| make_builtin(kind, &checkpoint))?;
         Ok(Self {
             kind,

@@ -2,6 +2,7 @@
 //! perception modes it is reported in, the paper's values and, for a row the project cannot run
 //! yet, why.
 
+use aprr_eval::{APRR_EXPLORE, LAST_MILE, LAST_MILE_ALPHA30, POLO_PRIOR, RL_STAR};
 use aprr_perception::PerceptionMode;
 use serde::Serialize;
 
@@ -76,14 +77,9 @@ const fn paper_sr(sr: f32, percep: &'static str) -> Option<PaperValue> {
     })
 }
 
-const APRR_EXPLORE: &str = "models/aprr_explore.safetensors";
-const LAST_MILE: &str = "models/last_mile.safetensors";
-const LAST_MILE_30: &str = "models/last_mile_alpha30.safetensors";
-const RL_STAR: &str = "models/rl_star.safetensors";
 /// The KuzHum-style RL row's weights (`configs/kuzhum.toml`).
 const KUZHUM: &str = "models/kuzhum.safetensors";
 const UNITEAM: &str = "configs/uniteam.toml";
-const POLO_PRIOR: &str = "models/polo_prior.json";
 
 const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Row {
     Row {
@@ -257,11 +253,11 @@ pub const ROWS: &[Row] = &[
             "--last-mile",
             "learned",
             "--last-mile-checkpoint",
-            LAST_MILE_30,
+            LAST_MILE_ALPHA30,
             "--last-mile-actions",
             "auto",
         ],
-        needs: &[APRR_EXPLORE, LAST_MILE_30],
+        needs: &[APRR_EXPLORE, LAST_MILE_ALPHA30],
         paper: [paper(68.3, 2.39, 0.0343, "GT"), None],
         modes: &[GT],
         ..row("aprr-alpha30", "APRR (alpha=30)", &[2])
@@ -307,13 +303,13 @@ pub const ROWS: &[Row] = &[
             "--last-mile",
             "learned",
             "--last-mile-checkpoint",
-            LAST_MILE_30,
+            LAST_MILE_ALPHA30,
             "--last-mile-actions",
             "auto",
             "--last-mile-turn-deg",
             "30",
         ],
-        needs: &[LAST_MILE_30],
+        needs: &[LAST_MILE_ALPHA30],
         modes: &[GT],
         ours: true,
         ..row("rule-lm-alpha30", "Rule* + L-M (alpha=30)", &[2])

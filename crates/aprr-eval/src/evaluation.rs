@@ -16,7 +16,7 @@ use crate::error::{EvalError, EvalResult, io_error};
 use crate::report::{Summary, markdown_table, summarize};
 use crate::run_episode::{LastMileRun, run_episode_observed};
 use crate::run_manifest::RunManifest;
-use crate::shipped::{LAST_MILE, POLO_PRIOR, shipped_checkpoint};
+use crate::shipped::{LAST_MILE, POLO_PRIOR, RL_STAR, shipped_checkpoint};
 use crate::viz::write_viz;
 use aprr_agent::{
     Agent, AgentKind, GreedyConfig, GreedyLastMile, LastMile, LastMileConfig, LastMileKind,
@@ -216,8 +216,8 @@ fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     }
     if !config.checkpoint.exists() {
         return Err(EvalError::Invalid(format!(
-            "{}: no such RL checkpoint (the shipped RL* is models/rl_star.safetensors, relative \
-             to the repository root; or pass --checkpoint PATH, e.g. the model.safetensors that \
+            "{}: no such RL checkpoint (the shipped RL* is {RL_STAR}, relative to the \
+             repository root; or pass --checkpoint PATH, e.g. the model.safetensors that \
              `aprr train` writes)",
             config.checkpoint.display()
         )));
@@ -235,7 +235,7 @@ fn make_aprr(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
         return Err(EvalError::Invalid(format!(
             "{}: no such APRR checkpoint (stage 2 of `aprr train --config \
              configs/aprr_stage2.toml` writes one; a fixed lambda also runs on a policy \
-             checkpoint such as models/rl_star.safetensors)",
+             checkpoint such as {RL_STAR})",
             config.checkpoint.display()
         )));
     }
@@ -253,7 +253,7 @@ fn make_aprr(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
 fn read_polo_prior(path: &Path) -> EvalResult<Arc<aprr_agent::PoloPrior>> {
     if !path.exists() {
         return Err(EvalError::Invalid(format!(
-            "{}: no such PoLo prior (the shipped one is models/polo_prior.json; `aprr polo-prior` \
+            "{}: no such PoLo prior (the shipped one is {POLO_PRIOR}; `aprr polo-prior` \
              counts it on the train homes)",
             path.display()
         )));
@@ -272,8 +272,8 @@ fn make_last_mile(config: &EvalConfig) -> EvalResult<Option<Box<dyn LastMile>>> 
             let path = &config.last_mile_checkpoint;
             if !path.exists() {
                 return Err(EvalError::Invalid(format!(
-                    "{}: no such last-mile checkpoint (the shipped one is \
-                     models/last_mile.safetensors, relative to the repository root; or pass \
+                    "{}: no such last-mile checkpoint (the shipped one is {LAST_MILE}, \
+                     relative to the repository root; or pass \
                      --last-mile-checkpoint PATH, a model.safetensors of `aprr train --config \
                      configs/last_mile.toml`)",
                     path.display()

@@ -53,6 +53,59 @@ pub struct Planner {
     marked: Vec<bool>,
     /// Metres the march goes on beyond the agent's distance (0: it stops at the agent).
     field_margin_m: f32,
+    /// What the distance field in `distance` was solved from.
+    solved: SolveInputs,
+}
+
+/// The inputs of a fast-marching solve: the march is a pure function of them, so a plan whose
+/// inputs equal the last solve's reuses its field (a turn in place that saw nothing new).
+#[derive(Debug, Default)]
+struct SolveInputs {
+    /// `distance` holds the field of these inputs.
+    valid: bool,
+    /// The window's rows and columns, and the cell size's bits.
+    dims: (usize, usize, u32),
+    /// The passable cells of the window.
+    passable: Vec<bool>,
+    /// The seeds, in order.
+    seeds: Vec<Seed>,
+    /// The agent's window cell, where the march stops (plus the margin).
+    agent: usize,
+    /// Fast-marching solves run (reuses are not counted).
+    solves: u64,
+}
+
+impl SolveInputs {
+    fn matches(
+        &self,
+        dims: (usize, usize, u32),
+        passable: &[bool],
+        seeds: &[Seed],
+        agent: usize,
+    ) -> bool {
+        self.valid
+            && self.dims == dims
+            && self.agent == agent
+            && self.seeds == seeds
+            && self.passable == passable
+    }
+
+    fn record(
+        &mut self,
+        dims: (usize, usize, u32),
+        passable: &[bool],
+        seeds: &[Seed],
+        agent: usize,
+    ) {
+        self.valid = true;
+        self.dims = dims;
+        self.agent = agent;
+        self.passable.clear();
+        self.passable.extend_from_slice(passable);
+        self.seeds.clear();
+        self.seeds.extend_from_slice(seeds);
+        self.solves += 1;
+    }
 }
 
 impl Planner {
@@ -144,14 +197,7 @@ impl Planner {
         if self.seeds.is_empty() {
             return no_path;
         }
-        self.fmm.solve_until_beyond(
-            &wg,
-            &self.passable,
-            &self.seeds,
-            agent_local,
-            self.field_margin_m,
-            &mut self.distance,
-        );
+        self.solve(&wg, agent_local);
         let d = self.distance[agent_local];
         if !d.is_finite() {
             return no_path;
@@ -187,6 +233,33 @@ impl Planner {
         }
     }
 
+    /// The distance field from the seeds to the agent (and the margin beyond it), reused when
+    /// the last solve had the same inputs.
+    fn solve(&mut self, wg: &GridGeometry, agent_local: usize) {
+        let dims = (wg.rows, wg.cols, wg.cell.to_bits());
+        if self
+            .solved
+            .matches(dims, &self.passable, &self.seeds, agent_local)
+        {
+            return;
+        }
+        self.fmm.solve_until_beyond(
+            wg,
+            &self.passable,
+            &self.seeds,
+            agent_local,
+            self.field_margin_m,
+            &mut self.distance,
+        );
+        self.solved
+            .record(dims, &self.passable, &self.seeds, agent_local);
+    }
+
+    /// Fast-marching solves run so far (plans that reused the last field are not counted).
+    pub fn solves(&self) -> u64 {
+        self.solved.solves
+    }
+
     /// Sizes every buffer for windows up to `side` x `side` and dilations up to `d` once, so
     /// planning allocates nothing.
     fn reserve(&mut self, side: usize, d: usize) {
@@ -203,6 +276,11 @@ impl Planner {
         self.blocked
             .reserve(with_margin.saturating_sub(self.blocked.len()));
         self.seeds.reserve(n.saturating_sub(self.seeds.len()));
+        let solved = &mut self.solved;
+        solved
+            .passable
+            .reserve(n.saturating_sub(solved.passable.len()));
+        solved.seeds.reserve(n.saturating_sub(solved.seeds.len()));
         self.fmm.reserve(side, side);
         self.dilation.reserve(side, side, d);
     }

@@ -184,3 +184,43 @@ fn the_shipped_config_holds_the_defaults() {
     .to_string();
     assert!(e.contains("local_cells"), "{e}");
 }
+
+#[test]
+fn a_plan_with_the_last_solves_inputs_reuses_its_field_and_answers_as_a_fresh_planner() {
+    let goal_at = |map: &SemanticMap, p: Vec2| map.cell_index(p).unwrap();
+    let mut walled = map_at(0.4);
+    let g = *walled.geometry();
+    for r in 480 - 30..=480 + 19 {
+        let k = g.index(r, 480 + 20);
+        walled.layer_mut(Channel::Obstacle)[k] = 1;
+        walled.touch_cell(k);
+    }
+    let (open, turned) = (map_at(0.0), map_at(1.2));
+    let (a, b) = (
+        goal_at(&open, Vec2::new(2.0, 0.0)),
+        goal_at(&open, Vec2::new(-1.0, 2.5)),
+    );
+    // (map, goal, whether the last solve had the same inputs): a turn in place keeps the
+    // inputs (only the heading differs), another goal or a new wall does not.
+    let steps = [
+        (&open, a, false),
+        (&turned, a, true),
+        (&turned, b, false),
+        (&open, a, false),
+        (&walled, a, false),
+        (&walled, a, true),
+    ];
+    let mut reused = Planner::with_field_margin(PlannerConfig::default(), 1.0);
+    for (i, &(map, cell, same)) in steps.iter().enumerate() {
+        let spec = GoalSpec {
+            cells: &[cell],
+            radius_m: 0.5,
+        };
+        let before = reused.solves();
+        let plan = reused.plan(map, &spec, 3);
+        assert_eq!(reused.solves() - before, u64::from(!same), "step {i}");
+        let mut fresh = Planner::with_field_margin(PlannerConfig::default(), 1.0);
+        assert_eq!(plan, fresh.plan(map, &spec, 3), "step {i}");
+        assert_eq!(reused.last_field(), fresh.last_field(), "step {i}");
+    }
+}

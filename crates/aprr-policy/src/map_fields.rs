@@ -29,7 +29,7 @@ const OBJECT_RADIUS_M: f32 = 0.5;
 /// A start receptacle's goal region, m (Rule*'s 0.8).
 const RECEPTACLE_RADIUS_M: f32 = 0.8;
 
-/// The goals of the two fields, in channel order.
+/// The goals of the three fields, in channel order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FieldGoal {
     Object,
@@ -37,9 +37,10 @@ enum FieldGoal {
     Frontier,
 }
 
-/// A planner and a goal-cell buffer per thread, reused between calls.
+/// A planner per field (each reuses its last field when its inputs did not change: a turn that
+/// saw nothing new) and a goal-cell buffer, per thread, reused between calls.
 struct FieldPlanner {
-    planner: Planner,
+    planners: [Planner; FIELD_CHANNELS],
     cells: Vec<usize>,
     /// No cell is blacklisted (Rule*'s blacklist is its own memory, not the map's).
     no_blacklist: Vec<u8>,
@@ -47,7 +48,9 @@ struct FieldPlanner {
 
 thread_local! {
     static FIELDS: RefCell<FieldPlanner> = RefCell::new(FieldPlanner {
-        planner: Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M),
+        planners: std::array::from_fn(|_| {
+            Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M)
+        }),
         cells: Vec::new(),
         no_blacklist: Vec::new(),
     });
@@ -115,17 +118,18 @@ impl FieldPlanner {
             cells: &self.cells,
             radius_m,
         };
-        let config = self.planner.config().clone();
-        let mut plan = self.planner.plan(map, &spec, config.dilation_cells);
+        let planner = &mut self.planners[goal as usize];
+        let config = planner.config().clone();
+        let mut plan = planner.plan(map, &spec, config.dilation_cells);
         if plan.no_path {
-            plan = self.planner.plan(map, &spec, config.replan_dilation_cells);
+            plan = planner.plan(map, &spec, config.replan_dilation_cells);
         }
         if plan.no_path {
             out.fill(-1.0);
             return 1.0;
         }
         let here = plan.distance_m;
-        let (field, [r0, c0, r1, c1]) = self.planner.last_field();
+        let (field, [r0, c0, r1, c1]) = planner.last_field();
         let cols = map.geometry().cols;
         let window_cols = c1 - c0 + 1;
         map.egocentric_sample_into(crop, buffer, |cell| {

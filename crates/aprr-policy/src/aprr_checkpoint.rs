@@ -3,7 +3,9 @@
 //! `aprr-explore`, whose metadata carries both configs, so the file loads on its own.
 
 use crate::actor_critic::ActorCritic;
-use crate::checkpoint::{CheckpointMeta, bad, check_finite_weights, meta_of_format, read_header};
+use crate::checkpoint::{
+    CheckpointMeta, bad, check_finite_weights, meta_of_format, read_header, sort_metadata,
+};
 use crate::decision_net::{DecisionConfig, DecisionNet};
 use crate::error::{PolicyError, PolicyResult};
 use burn::prelude::*;
@@ -53,7 +55,8 @@ pub fn save_aprr_checkpoint(path: &Path, net: &AprrNet, meta: &AprrMeta) -> Poli
     net.save_into(&mut store).map_err(|e| PolicyError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    })
+    })?;
+    sort_metadata(path)
 }
 
 /// Reads an APRR checkpoint: format, version, both configs, finite weights that fit them.

@@ -46,7 +46,36 @@ pub fn save_checkpoint(
     model.save_into(&mut store).map_err(|e| PolicyError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    })
+    })?;
+    sort_metadata(path)
+}
+
+/// Rewrites the header of the safetensors file at `path` with its `__metadata__` entries in
+/// sorted order, so that the same model and metadata give the same bytes (burn's store collects
+/// the metadata in a hash map, whose order changes from one map to the next). The header keeps
+/// its length (the same entries, reordered), so the data does not move.
+pub(crate) fn sort_metadata(path: &Path) -> PolicyResult<()> {
+    let mut header = read_header(path)?;
+    let sorted = header.metadata(path)?;
+    let meta = serde_json::to_value(sorted).map_err(|e| bad(path, e.to_string()))?;
+    header.json.insert("__metadata__".to_string(), meta);
+    let mut text = serde_json::to_vec(&header.json).map_err(|e| bad(path, e.to_string()))?;
+    let len = header.data_start - 8;
+    if text.len() > len {
+        return Err(bad(
+            path,
+            "the sorted header is longer than the written one".into(),
+        ));
+    }
+    text.resize(len, b' ');
+    header.bytes[8..header.data_start].copy_from_slice(&text);
+    let scratch = path.with_extension("safetensors.sorting");
+    let io = |e: std::io::Error| PolicyError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    std::fs::write(&scratch, &header.bytes).map_err(io)?;
+    std::fs::rename(&scratch, path).map_err(io)
 }
 
 /// Reads a checkpoint: checks its format and version, builds the network its config describes

@@ -1,4 +1,4 @@
-//! Checkpoints: a round trip gives bit-identical outputs; corrupt, wrong-version and wrong-shape
+//! Checkpoints: a round trip gives bit-identical outputs, the same model gives the same bytes; corrupt, wrong-version and wrong-shape
 //! files are clear errors, not panics.
 
 use aprr_policy::burn::prelude::*;
@@ -69,6 +69,26 @@ fn round_trip_is_bit_identical() {
     );
     let (policy, _) = Policy::from_checkpoint(&path).unwrap();
     assert_eq!(outputs(&policy, &obs), a);
+}
+
+#[test]
+fn the_same_model_saved_twice_gives_the_same_bytes() {
+    // The store collects the metadata in a hash map, whose order differs from one map to the
+    // next: the file is written with its metadata in sorted order.
+    let config = NetConfig::default();
+    let device = Device::flex();
+    device.seed(5);
+    let model = ActorCritic::new(&config, &device);
+    let files: Vec<Vec<u8>> = (0..4)
+        .map(|i| {
+            let path = tmp(&format!("twice{i}"));
+            save_checkpoint(&path, &model, &meta(config.clone())).unwrap();
+            std::fs::read(&path).unwrap()
+        })
+        .collect();
+    assert!(files.windows(2).all(|w| w[0] == w[1]));
+    let (_, m) = load_checkpoint(&tmp("twice0"), &device).unwrap();
+    assert_eq!(m, meta(config));
 }
 
 #[test]

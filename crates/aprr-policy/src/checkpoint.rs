@@ -69,13 +69,10 @@ pub(crate) fn sort_metadata(path: &Path) -> PolicyResult<()> {
     }
     text.resize(len, b' ');
     header.bytes[8..header.data_start].copy_from_slice(&text);
-    let scratch = path.with_extension("safetensors.sorting");
-    let io = |e: std::io::Error| PolicyError::Io {
+    aprr_run_dir::atomic_write(path, &header.bytes).map_err(|e| PolicyError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    };
-    std::fs::write(&scratch, &header.bytes).map_err(io)?;
-    std::fs::rename(&scratch, path).map_err(io)
+    })
 }
 
 /// Reads a checkpoint: checks its format and version, builds the network its config describes

@@ -36,7 +36,7 @@ pub use decision_net::{
     DecisionConfig, DecisionNet, DecisionOutput, append_decision_input, decision_input,
 };
 pub use error::{PolicyError, PolicyResult};
-pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, encode_fields};
+pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, MapFields, encode_fields};
 pub use mixture::{
     MIN_PROB, gated_distribution, gated_distribution_tensor, mix, mixture_log_probs,
     rule_distribution,

@@ -9,7 +9,6 @@
 use crate::net_config::NetConfig;
 use aprr_agent::{object_on_start_receptacle, start_receptacles_not_close};
 use aprr_map::{EgoCrop, GoalSpec, Planner, PlannerConfig, SemanticMap};
-use std::cell::RefCell;
 
 /// Field channels added to the map input.
 pub const FIELD_CHANNELS: usize = 3;
@@ -37,53 +36,65 @@ enum FieldGoal {
     Frontier,
 }
 
-/// A planner per field (each reuses its last field when its inputs did not change: a turn that
-/// saw nothing new) and a goal-cell buffer, per thread, reused between calls.
-struct FieldPlanner {
+/// The field planners of one map: a planner per field, each reusing its last field when its
+/// inputs did not change (a turn that saw nothing new), and a goal-cell buffer. Keep one per map
+/// (per environment or agent): a planner shared by several maps would see another map's inputs
+/// at every call and never reuse a field. The fields are the same either way.
+#[derive(Debug)]
+pub struct MapFields {
     planners: [Planner; FIELD_CHANNELS],
     cells: Vec<usize>,
     /// No cell is blacklisted (Rule*'s blacklist is its own memory, not the map's).
     no_blacklist: Vec<u8>,
 }
 
-thread_local! {
-    static FIELDS: RefCell<FieldPlanner> = RefCell::new(FieldPlanner {
-        planners: std::array::from_fn(|_| {
-            Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M)
-        }),
-        cells: Vec::new(),
-        no_blacklist: Vec::new(),
-    });
+impl Default for MapFields {
+    fn default() -> Self {
+        Self {
+            planners: std::array::from_fn(|_| {
+                Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M)
+            }),
+            cells: Vec::new(),
+            no_blacklist: Vec::new(),
+        }
+    }
+}
+
+impl MapFields {
+    /// Fast-marching solves run by the three planners so far (reused fields not counted).
+    pub fn solves(&self) -> u64 {
+        self.planners.iter().map(Planner::solves).sum()
+    }
 }
 
 /// Writes the three field channels `[3, M, M]` (object, receptacle, frontier) into `channels`
 /// and the agent's three distances into `inputs` (`[3]`, distance / 5 m clipped to 1). Channel
 /// value at a point: (agent's distance - the point's) / 1 m clipped to [-1, 1], so the way to the
 /// goal reads positive; -1 where the goal is farther than from the agent, unreachable or off the
-/// map; all 0 when the map holds no such goal. `buffer` is scratch space.
+/// map; all 0 when the map holds no such goal. `fields` are `map`'s planners; `buffer` is scratch
+/// space.
 pub fn encode_fields(
     config: &NetConfig,
     map: &SemanticMap,
+    fields: &mut MapFields,
     channels: &mut [f32],
     inputs: &mut [f32],
     buffer: &mut Vec<f32>,
 ) {
     let plane = config.map_size * config.map_size;
     let crop = crate::obs_batch::ego_crop(config, map);
-    FIELDS.with_borrow_mut(|f| {
-        let goals = [
-            FieldGoal::Object,
-            FieldGoal::Receptacle,
-            FieldGoal::Frontier,
-        ];
-        for (k, goal) in goals.into_iter().enumerate() {
-            let out = &mut channels[k * plane..(k + 1) * plane];
-            inputs[k] = f.field(map, goal, crop, out, buffer);
-        }
-    });
+    let goals = [
+        FieldGoal::Object,
+        FieldGoal::Receptacle,
+        FieldGoal::Frontier,
+    ];
+    for (k, goal) in goals.into_iter().enumerate() {
+        let out = &mut channels[k * plane..(k + 1) * plane];
+        inputs[k] = fields.field(map, goal, crop, out, buffer);
+    }
 }
 
-impl FieldPlanner {
+impl MapFields {
     /// One field into `out`; returns the pose input.
     fn field(
         &mut self,
@@ -186,7 +197,15 @@ mod tests {
         let map = explored_box();
         let plane = 16 * 16;
         let (mut channels, mut inputs) = (vec![9.0; 3 * plane], [9.0; 3]);
-        encode_fields(&config, &map, &mut channels, &mut inputs, &mut Vec::new());
+        let mut fields = MapFields::default();
+        encode_fields(
+            &config,
+            &map,
+            &mut fields,
+            &mut channels,
+            &mut inputs,
+            &mut Vec::new(),
+        );
         // No object or receptacle seen: their channels are all 0 and their distance inputs 1.
         assert!(channels[..2 * plane].iter().all(|&v| v == 0.0));
         assert_eq!(inputs[..2], [1.0, 1.0]);

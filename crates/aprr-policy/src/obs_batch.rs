@@ -1,7 +1,7 @@
 //! A batch of encoded observations in plain vectors (the policy's input, framework-free), and the
 //! encoding of one percept into a batch slot.
 
-use crate::map_fields::{FIELD_INPUTS, encode_fields};
+use crate::map_fields::{FIELD_INPUTS, MapFields, encode_fields};
 use crate::net_config::{DETECTION_INPUTS, MAP_CHANNELS, NetConfig};
 use crate::target_range::{RANGE_INPUTS, range_inputs};
 use aprr_agent::Percept;
@@ -155,13 +155,15 @@ const STEP_M: f32 = 0.25;
 
 /// Encodes `percept` (with the previous step's action and pose, and the agent's map when the
 /// map branch is on) into `slot`. The depth is block-averaged over valid returns, the masks are
-/// block fractions.
+/// block fractions. `fields` are `map`'s field planners (one per map: [`MapFields`]); they are
+/// used only with [`NetConfig::map_fields`].
 pub fn encode(
     config: &NetConfig,
     percept: &Percept<'_>,
     vocabulary: &Vocabulary,
     history: StepHistory,
     map: Option<&SemanticMap>,
+    fields: &mut MapFields,
     slot: ObsSlot<'_>,
 ) {
     let obs = percept.observation;
@@ -236,6 +238,7 @@ pub fn encode(
                 encode_fields(
                     config,
                     map,
+                    fields,
                     &mut slot.map[MAP_CHANNELS * plane..],
                     inputs,
                     buffer,
@@ -402,7 +405,15 @@ mod tests {
             };
             let mut batch = ObsBatch::zeros(&config, 1);
             let slot = batch.slots_mut(&config).pop().unwrap();
-            encode(&config, &percept, &vocabulary, history, None, slot);
+            encode(
+                &config,
+                &percept,
+                &vocabulary,
+                history,
+                None,
+                &mut MapFields::default(),
+                slot,
+            );
             assert_eq!(batch.pose.len(), len);
             assert_eq!(batch.pose[..4], [0.025, 0.0, 0.0, 1.0]);
             if egomotion {

@@ -2,6 +2,7 @@
 //! its own semantic map when the network has a map branch).
 
 use crate::error::PolicyResult;
+use crate::map_fields::MapFields;
 use crate::net_config::ACTIONS;
 use crate::obs_batch::{ObsBatch, StepHistory, encode};
 use crate::policy::{Policy, PolicyState};
@@ -114,6 +115,8 @@ pub struct RlAgent {
     obs: ObsBatch,
     vocabulary: Option<Vocabulary>,
     map: Option<SemanticMap>,
+    /// The map's field planners (the network's map fields).
+    fields: MapFields,
     history: StepHistory,
     selection: ActionSelection,
     rng: ChaCha8Rng,
@@ -177,6 +180,7 @@ impl RlAgent {
             policy,
             vocabulary: None,
             map,
+            fields: MapFields::default(),
             history: StepHistory::default(),
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -234,6 +238,7 @@ impl Agent for RlAgent {
             vocabulary,
             self.history,
             self.map.as_ref(),
+            &mut self.fields,
             slot,
         );
         let keep = [if self.steps == 0 { 0.0 } else { 1.0 }];

@@ -21,7 +21,7 @@ use crate::viewpoint_expert::viewpoint_expert_action;
 use aprr_agent::{Agent, Percept, RuleAgent};
 use aprr_map::SemanticMap;
 use aprr_perception::{Detections, Vocabulary};
-use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
+use aprr_policy::{MapFields, NetConfig, ObsBatch, StepHistory, encode};
 use aprr_sim::{
     EndReason, Env, Episode, EpisodeGeometry, HomeLibrary, PreparedEpisode, train_episode_prepared,
 };
@@ -80,6 +80,8 @@ struct Slot {
     env: Env,
     detector: Box<dyn SimPerception>,
     map: Option<SemanticMap>,
+    /// The map's field planners (the network's map fields), kept with their map.
+    fields: MapFields,
     vocabulary: Vocabulary,
     detections: Detections,
     history: StepHistory,
@@ -270,6 +272,7 @@ impl Slot {
             } else {
                 None
             },
+            fields: MapFields::default(),
             vocabulary: Vocabulary::for_goal(goal),
             detections: Detections::default(),
             history: StepHistory::default(),
@@ -501,6 +504,7 @@ impl VecEnv for LastMileEnvs {
                 &s.vocabulary,
                 s.history,
                 s.map.as_ref(),
+                &mut s.fields,
                 slot,
             );
             s.perception_s += t.elapsed().as_secs_f64();

@@ -14,7 +14,7 @@ use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::MapFile;
 use aprr_map::{Channel, MapConfig, SemanticMap};
 use aprr_perception::{Detections, Vocabulary};
-use aprr_policy::{NetConfig, ObsBatch, StepHistory, encode};
+use aprr_policy::{MapFields, NetConfig, ObsBatch, StepHistory, encode};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig, train_episode, train_episode_prepared};
 use aprr_sim_perception::{
     PerceptionConfig, SimDetectorConfig, SimFrame, SimPerception, make_perception,
@@ -33,6 +33,8 @@ struct Slot {
     env: Env,
     detector: Box<dyn SimPerception>,
     map: Option<SemanticMap>,
+    /// The map's field planners (the network's map fields), kept with their map.
+    fields: MapFields,
     vocabulary: Vocabulary,
     detections: Detections,
     /// The previous action and the pose it was taken from.
@@ -137,6 +139,7 @@ impl ObjectNavEnvs {
                 env: Env::new(library.clone()),
                 detector,
                 map,
+                fields: MapFields::default(),
                 vocabulary: Vocabulary::for_goal(episode.goal),
                 detections: Detections::default(),
                 history: StepHistory::default(),
@@ -364,6 +367,7 @@ impl VecEnv for ObjectNavEnvs {
                 &s.vocabulary,
                 s.history,
                 s.map.as_ref(),
+                &mut s.fields,
                 slot,
             );
             s.perception_s += t.elapsed().as_secs_f64();

@@ -31,11 +31,6 @@ pub struct Seed {
 }
 
 /// A fast-marching solver with its working buffers.
-///
-/// A solve that stops early (at a cell, or at a distance) keeps the march where it stopped, so
-/// [`FastMarching::resume_until_beyond`] can answer for another stop cell on the same inputs by
-/// cutting that march back or carrying it on: the order in which cells freeze depends on the
-/// grid, the passable cells and the seeds alone, never on where the march stops.
 #[derive(Debug, Default)]
 pub struct FastMarching {
     /// Ring of buckets of open cells.
@@ -44,31 +39,8 @@ pub struct FastMarching {
     order: Vec<u32>,
     /// Final distances on the padded grid, `INFINITY` until a cell is frozen.
     known: Vec<f32>,
-    /// Tentative distances on the padded grid.
-    tentative: Vec<f32>,
     /// Per padded cell: [`FROZEN`], [`SEEDED`], [`BLOCKED`] bits.
     state: Vec<u8>,
-    /// The padded cells in the order they froze.
-    frozen: Vec<u32>,
-    /// Where the march stands.
-    at: MarchPoint,
-    /// The last solve's grid: rows, columns and the cell size's bits.
-    grid: Option<(usize, usize, u32)>,
-}
-
-/// Where a march stopped, so that it can go on exactly as if it had never stopped.
-#[derive(Clone, Copy, Debug, Default)]
-struct MarchPoint {
-    /// The current bucket.
-    bucket: u64,
-    /// Seeds already in the ring.
-    next_seed: usize,
-    /// Entries in the ring.
-    open: usize,
-    /// A cell frozen whose neighbours were not updated yet (a march that stopped at its cell).
-    pending: Option<usize>,
-    /// Nothing is left open.
-    done: bool,
 }
 
 impl FastMarching {
@@ -133,65 +105,20 @@ impl FastMarching {
         );
     }
 
-    /// What [`solve_until_beyond`](Self::solve_until_beyond) with `cell` and `margin` would
-    /// write, for the grid, passable cells and seeds of the last solve (the caller's promise:
-    /// they are not compared here), from that solve's march: cut back when `cell` froze in it,
-    /// carried on otherwise. The same values, bit for bit, as a fresh solve. Without an earlier
-    /// solve on a grid of `g`'s shape, `false` and nothing written.
-    pub fn resume_until_beyond(
-        &mut self,
-        g: &GridGeometry,
-        cell: usize,
-        margin: f32,
-        distance: &mut Vec<f32>,
-    ) -> bool {
-        if self.grid != Some((g.rows, g.cols, g.cell.to_bits())) || cell >= g.len() {
-            return false;
-        }
-        let k = padded_index(cell, g.cols);
-        let end = if self.state[k] & FROZEN == 0 {
-            self.march(g.cell, g.cols + 2 * PAD, f32::INFINITY, Some((k, margin)));
-            self.frozen.len()
-        } else {
-            let at = self.frozen.iter().position(|&c| c as usize == k);
-            let after = at.expect("a frozen cell is in the freeze order") + 1;
-            if margin > 0.0 {
-                let limit = self.known[k] + margin;
-                let known = &self.known;
-                match self.frozen[after..]
-                    .iter()
-                    .position(|&c| known[c as usize] > limit)
-                {
-                    Some(j) => after + j,
-                    None => {
-                        self.march(g.cell, g.cols + 2 * PAD, limit, None);
-                        self.frozen.len()
-                    }
-                }
-            } else {
-                after
-            }
-        };
-        self.write(g, end, distance);
-        true
-    }
-
-    /// Cells of the padded copy of a `rows x cols` grid (the size of the solver's own buffers).
+    /// Cells of the padded copy of a `rows x cols` grid (the size `distance` reaches during a
+    /// solve).
     pub fn padded_len(rows: usize, cols: usize) -> usize {
         (rows + 2 * PAD) * (cols + 2 * PAD)
     }
 
     /// Reserves buffers for grids of up to `rows x cols` cells, so later solves allocate nothing
-    /// (`distance` passed to a solve needs `rows x cols`).
+    /// (the `distance` buffer passed to a solve needs [`FastMarching::padded_len`] too).
     pub fn reserve(&mut self, rows: usize, cols: usize) {
         let cells = rows * cols;
         let padded = Self::padded_len(rows, cols);
-        for v in [&mut self.known, &mut self.tentative] {
-            v.reserve(padded.saturating_sub(v.len()));
-        }
+        self.known.reserve(padded.saturating_sub(self.known.len()));
         self.state.reserve(padded.saturating_sub(self.state.len()));
         self.order.reserve(cells.saturating_sub(self.order.len()));
-        self.frozen.reserve(cells.saturating_sub(self.frozen.len()));
         self.buckets.resize_with(RING, Vec::new);
         // Capacity, not headroom: an early-stopped march leaves entries in the buckets.
         for b in &mut self.buckets {
@@ -213,9 +140,8 @@ impl FastMarching {
         // checks.
         let n = g.len();
         let pc = g.cols + 2 * PAD;
-        let pad = |k: usize| padded_index(k, g.cols);
+        let pad = |k: usize| (k / g.cols + PAD) * pc + k % g.cols + PAD;
         let pn = (g.rows + 2 * PAD) * pc;
-        self.grid = Some((g.rows, g.cols, g.cell.to_bits()));
         self.known.clear();
         self.known.resize(pn, f32::INFINITY);
         self.state.clear();
@@ -227,12 +153,12 @@ impl FastMarching {
                 *s = if p { 0 } else { BLOCKED };
             }
         }
-        let tentative = &mut self.tentative;
-        tentative.clear();
-        tentative.resize(pn, f32::INFINITY);
+        // `distance` holds the tentative values (padded) during the march.
+        distance.clear();
+        distance.resize(pn, f32::INFINITY);
         for s in seeds {
-            if s.cell < n && passable[s.cell] && s.distance < tentative[pad(s.cell)] {
-                tentative[pad(s.cell)] = s.distance;
+            if s.cell < n && passable[s.cell] && s.distance < distance[pad(s.cell)] {
+                distance[pad(s.cell)] = s.distance;
                 self.state[pad(s.cell)] |= SEEDED;
             }
         }
@@ -244,75 +170,50 @@ impl FastMarching {
                 .map(|s| pad(s.cell) as u32),
         );
         self.order.sort_unstable_by(|&a, &b| {
-            tentative[a as usize]
-                .total_cmp(&tentative[b as usize])
+            distance[a as usize]
+                .total_cmp(&distance[b as usize])
                 .then(a.cmp(&b))
         });
         self.order.dedup();
-        self.buckets.resize_with(RING, Vec::new);
-        for b in &mut self.buckets {
-            b.clear();
-        }
-        self.frozen.clear();
-        let scale = BUCKETS_PER_CELL / g.cell;
-        self.at = match self.order.first() {
-            Some(&first) => MarchPoint {
-                bucket: (tentative[first as usize] * scale) as u32 as u64,
-                ..MarchPoint::default()
-            },
-            None => MarchPoint {
-                done: true,
-                ..MarchPoint::default()
-            },
-        };
         self.march(
             g.cell,
             pc,
             max_distance,
             stop_cell.map(|(k, m)| (pad(k), m)),
+            distance,
         );
-        let end = self.frozen.len();
-        self.write(g, end, distance);
-    }
-
-    /// `distance` = the values of the first `end` cells of the freeze order, `INFINITY`
-    /// elsewhere (only frozen values are final: cells left open are reported unreached).
-    fn write(&self, g: &GridGeometry, end: usize, distance: &mut Vec<f32>) {
-        let pc = g.cols + 2 * PAD;
-        distance.clear();
-        distance.resize(g.len(), f32::INFINITY);
+        // Only frozen values are final: cells left open (early stop) are reported unreached.
         for r in 0..g.rows {
             let src = &self.known[(r + PAD) * pc + PAD..(r + PAD) * pc + PAD + g.cols];
             distance[r * g.cols..(r + 1) * g.cols].copy_from_slice(src);
         }
-        for &c in &self.frozen[end..] {
-            let c = c as usize;
-            distance[(c / pc - PAD) * g.cols + c % pc - PAD] = f32::INFINITY;
-        }
+        distance.truncate(n);
     }
 
-    /// The march proper on the padded grid (`pc` columns, cells `h` m), from where it stands:
-    /// freezes cells bucket by bucket, up to `max_distance`, or until the stop cell is frozen
-    /// and then `margin` metres farther. It stops where it can go on from.
-    fn march(&mut self, h: f32, pc: usize, mut max_distance: f32, stop_cell: Option<(usize, f32)>) {
-        let MarchPoint {
-            bucket: mut b,
-            mut next_seed,
-            mut open,
-            pending,
-            done,
-        } = self.at;
-        if done {
+    /// The march proper on the padded grid (`pc` columns): freezes cells bucket by bucket, up to
+    /// `max_distance`, or until the stop cell is frozen and then `margin` metres farther.
+    fn march(
+        &mut self,
+        h: f32,
+        pc: usize,
+        mut max_distance: f32,
+        stop_cell: Option<(usize, f32)>,
+        distance: &mut [f32],
+    ) {
+        self.buckets.resize_with(RING, Vec::new);
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        let scale = BUCKETS_PER_CELL / h;
+        let bucket_of = |d: f32| (d * scale) as u32 as u64;
+        let Some(&first) = self.order.first() else {
             return;
-        }
-        if let Some(i) = pending {
-            self.relax(i, h, pc, b, &mut open);
-        }
-        let bucket_of = |d: f32| (d * (BUCKETS_PER_CELL / h)) as u32 as u64;
-        let pending = 'march: loop {
+        };
+        let (mut b, mut next_seed, mut open) = (bucket_of(distance[first as usize]), 0, 0usize);
+        'march: loop {
             // Seeds enter the ring as the front reaches them.
             while let Some(&s) = self.order.get(next_seed) {
-                let sb = bucket_of(self.tentative[s as usize]);
+                let sb = bucket_of(distance[s as usize]);
                 if sb >= b + RING as u64 - 1 {
                     break;
                 }
@@ -327,61 +228,36 @@ impl FastMarching {
                 if self.state[i] & FROZEN != 0 {
                     continue;
                 }
-                let d = self.tentative[i];
+                let d = distance[i];
                 if d > max_distance {
-                    // Back where it was: the next pop finds it again.
-                    self.buckets[slot].push(i as u32);
-                    open += 1;
-                    break 'march None;
+                    break 'march;
                 }
                 self.known[i] = d;
                 self.state[i] |= FROZEN;
-                self.frozen.push(i as u32);
                 match stop_cell {
                     Some((k, margin)) if k == i && margin > 0.0 => max_distance = d + margin,
-                    Some((k, _)) if k == i => break 'march Some(i),
+                    Some((k, _)) if k == i => break 'march,
                     _ => {}
                 }
-                self.relax(i, h, pc, b, &mut open);
+                for j in [i - pc, i + pc, i - 1, i + 1] {
+                    if self.state[j] != 0 {
+                        continue;
+                    }
+                    let u = eikonal_update(&self.known, j, pc, h);
+                    if u < distance[j] {
+                        distance[j] = u;
+                        let ub = bucket_of(u).clamp(b, b + RING as u64 - 1);
+                        self.buckets[(ub % RING as u64) as usize].push(j as u32);
+                        open += 1;
+                    }
+                }
             }
             if open == 0 && next_seed == self.order.len() {
-                self.at.done = true;
-                return;
+                break;
             }
             b += 1;
-        };
-        self.at = MarchPoint {
-            bucket: b,
-            next_seed,
-            open,
-            pending,
-            done: false,
-        };
-    }
-
-    /// Updates the open neighbours of the newly frozen cell `i` (bucket `b` is the current one).
-    #[inline(always)]
-    fn relax(&mut self, i: usize, h: f32, pc: usize, b: u64, open: &mut usize) {
-        let scale = BUCKETS_PER_CELL / h;
-        for j in [i - pc, i + pc, i - 1, i + 1] {
-            if self.state[j] != 0 {
-                continue;
-            }
-            let u = eikonal_update(&self.known, j, pc, h);
-            if u < self.tentative[j] {
-                self.tentative[j] = u;
-                let ub = ((u * scale) as u32 as u64).clamp(b, b + RING as u64 - 1);
-                self.buckets[(ub % RING as u64) as usize].push(j as u32);
-                *open += 1;
-            }
         }
     }
-}
-
-/// The padded index of cell `k` of a grid with `cols` columns.
-fn padded_index(k: usize, cols: usize) -> usize {
-    let pc = cols + 2 * PAD;
-    (k / cols + PAD) * pc + k % cols + PAD
 }
 
 /// The upwind term of one axis at cell `j` (neighbours `step` apart, on the padded grid):
@@ -531,59 +407,6 @@ mod tests {
         for c in 0..21 {
             assert!((d[10 * 21 + c] - 1.0).abs() < 1e-4 && (d[12 * 21 + c] - 1.2).abs() < 1e-4);
             assert!(d[15 * 21 + c].is_infinite());
-        }
-    }
-    /// A 40 x 50 grid with a pseudo-random fifth of its cells blocked and three seeds.
-    fn cluttered() -> (GridGeometry, Vec<bool>, Vec<Seed>) {
-        let g = GridGeometry {
-            origin: Vec2::ZERO,
-            cell: 0.05,
-            rows: 40,
-            cols: 50,
-        };
-        let mut x = 0x9e37_79b9_u32;
-        let passable = (0..g.len())
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 17;
-                x ^= x << 5;
-                x % 5 != 0
-            })
-            .collect();
-        let seeds = [3 * 50 + 4, 3 * 50 + 5, 30 * 50 + 40]
-            .map(|cell| Seed {
-                cell,
-                distance: 0.0,
-            })
-            .to_vec();
-        (g, passable, seeds)
-    }
-
-    #[test]
-    fn a_resumed_march_gives_a_fresh_solves_values_for_any_stop_cell() {
-        let (g, passable, seeds) = cluttered();
-        // Near, far, back near, blocked or unreached, and the far corner: the march is cut back
-        // and carried on in turn.
-        let stops = [
-            5 * 50 + 9,
-            35 * 50 + 2,
-            4 * 50 + 4,
-            0,
-            20 * 50 + 25,
-            g.len() - 1,
-            6 * 50 + 6,
-        ];
-        for margin in [0.0, 0.3] {
-            let mut resumed = FastMarching::new();
-            let (mut a, mut b) = (Vec::new(), Vec::new());
-            assert!(!resumed.resume_until_beyond(&g, stops[0], margin, &mut a));
-            resumed.solve_until_beyond(&g, &passable, &seeds, stops[0], margin, &mut a);
-            for &stop in &stops[1..] {
-                assert!(resumed.resume_until_beyond(&g, stop, margin, &mut a));
-                FastMarching::new().solve_until_beyond(&g, &passable, &seeds, stop, margin, &mut b);
-                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&a), bits(&b), "stop {stop}, margin {margin}");
-            }
         }
     }
 }

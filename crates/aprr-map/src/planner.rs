@@ -71,39 +71,23 @@ struct SolveInputs {
     seeds: Vec<Seed>,
     /// The agent's window cell, where the march stops (plus the margin).
     agent: usize,
-    /// Fast-marching solves run from the start (reuses are not counted).
+    /// Fast-marching solves run (reuses are not counted).
     solves: u64,
-    /// Plans that cut back or carried on the last march.
-    resumed: u64,
-}
-
-/// What a plan can take from its planner's last solve.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Reuse {
-    /// Other inputs: march afresh.
-    None,
-    /// The same inputs: the same field.
-    Field,
-    /// The same inputs but the agent's cell: the same march, cut back or carried on.
-    March,
 }
 
 impl SolveInputs {
-    /// How the last solve's inputs compare with these.
-    fn compare(
+    fn matches(
         &self,
         dims: (usize, usize, u32),
         passable: &[bool],
         seeds: &[Seed],
         agent: usize,
-    ) -> Reuse {
-        if !(self.valid && self.dims == dims && self.seeds == seeds && self.passable == passable) {
-            Reuse::None
-        } else if self.agent == agent {
-            Reuse::Field
-        } else {
-            Reuse::March
-        }
+    ) -> bool {
+        self.valid
+            && self.dims == dims
+            && self.agent == agent
+            && self.seeds == seeds
+            && self.passable == passable
     }
 
     fn record(
@@ -250,49 +234,30 @@ impl Planner {
     }
 
     /// The distance field from the seeds to the agent (and the margin beyond it), reused when
-    /// the last solve had the same inputs, and its march cut back or carried on when only the
-    /// agent's cell differs (the same values as a fresh march: the order in which cells freeze
-    /// does not depend on the agent).
+    /// the last solve had the same inputs.
     fn solve(&mut self, wg: &GridGeometry, agent_local: usize) {
         let dims = (wg.rows, wg.cols, wg.cell.to_bits());
-        let margin = self.field_margin_m;
-        match self
+        if self
             .solved
-            .compare(dims, &self.passable, &self.seeds, agent_local)
+            .matches(dims, &self.passable, &self.seeds, agent_local)
         {
-            Reuse::Field => return,
-            Reuse::March
-                if self
-                    .fmm
-                    .resume_until_beyond(wg, agent_local, margin, &mut self.distance) =>
-            {
-                self.solved.agent = agent_local;
-                self.solved.resumed += 1;
-                return;
-            }
-            _ => {}
+            return;
         }
         self.fmm.solve_until_beyond(
             wg,
             &self.passable,
             &self.seeds,
             agent_local,
-            margin,
+            self.field_margin_m,
             &mut self.distance,
         );
         self.solved
             .record(dims, &self.passable, &self.seeds, agent_local);
     }
 
-    /// Fast-marching solves run from the start so far (plans that reused the last field or
-    /// went on from the last march are not counted).
+    /// Fast-marching solves run so far (plans that reused the last field are not counted).
     pub fn solves(&self) -> u64 {
         self.solved.solves
-    }
-
-    /// Plans that cut back or carried on the last march (only the agent's cell had changed).
-    pub fn resumed(&self) -> u64 {
-        self.solved.resumed
     }
 
     /// Sizes every buffer for windows up to `side` x `side` and dilations up to `d` once, so
@@ -302,7 +267,10 @@ impl Planner {
         for v in [&mut self.passable, &mut self.marked] {
             v.reserve(n.saturating_sub(v.len()));
         }
-        self.distance.reserve(n.saturating_sub(self.distance.len()));
+        // The fast-marching distance buffer holds the padded grid during a solve.
+        let padded = FastMarching::padded_len(side, side);
+        self.distance
+            .reserve(padded.saturating_sub(self.distance.len()));
         self.is_goal.reserve(n.saturating_sub(self.is_goal.len()));
         let with_margin = (side + 2 * d) * (side + 2 * d);
         self.blocked

@@ -9,10 +9,6 @@ use aprr_types::{
 use glam::Vec2;
 
 fn map_at(yaw: f32) -> SemanticMap {
-    map_at_pose([0.025, 0.025], yaw)
-}
-
-fn map_at_pose(gps: [f32; 2], yaw: f32) -> SemanticMap {
     let mut map = SemanticMap::new(MapConfig::default()).unwrap();
     let goal = Goal {
         object: ObjectCategory::from_name("cup").unwrap(),
@@ -22,7 +18,7 @@ fn map_at_pose(gps: [f32; 2], yaw: f32) -> SemanticMap {
     let obs = Observation {
         rgb: RgbImage::new(4, 4),
         depth: DepthImage::new(4, 4),
-        gps,
+        gps: [0.025, 0.025],
         compass: yaw,
         goal,
         step: 0,
@@ -226,53 +222,5 @@ fn a_plan_with_the_last_solves_inputs_reuses_its_field_and_answers_as_a_fresh_pl
         let mut fresh = Planner::with_field_margin(PlannerConfig::default(), 1.0);
         assert_eq!(plan, fresh.plan(map, &spec, 3), "step {i}");
         assert_eq!(reused.last_field(), fresh.last_field(), "step {i}");
-    }
-}
-
-#[test]
-fn a_plan_whose_agent_moved_on_the_same_map_goes_on_from_the_last_march_as_a_fresh_planner() {
-    // The same wall and touched area around every pose, so the window, the passable cells and
-    // the seeds stay; only the agent's cell moves: nearer the goal, farther, beside it.
-    let at = |gps: [f32; 2]| {
-        let mut map = map_at_pose(gps, 0.3);
-        let g = *map.geometry();
-        for r in (480 - 30..=480 + 19).chain([440, 530]) {
-            let k = g.index(r, 480 + 20);
-            map.layer_mut(Channel::Obstacle)[k] = u8::from(r != 440 && r != 530);
-            map.touch_cell(k);
-        }
-        let k = g.index(440, 430);
-        map.touch_cell(k);
-        map
-    };
-    let maps = [
-        at([0.025, 0.025]),
-        at([0.525, 0.275]),
-        at([-1.475, -0.725]),
-        at([-0.475, -0.975]),
-        at([-1.225, 1.025]),
-    ];
-    let goal = maps[0].cell_index(Vec2::new(2.0, 0.5)).unwrap();
-    let spec = GoalSpec {
-        cells: &[goal],
-        radius_m: 0.5,
-    };
-    for margin in [0.0, 1.0] {
-        let mut planner = Planner::with_field_margin(PlannerConfig::default(), margin);
-        for (i, map) in maps.iter().enumerate() {
-            let plan = planner.plan(map, &spec, 3);
-            assert_eq!(planner.solves(), 1, "step {i}, margin {margin}");
-            assert_eq!(planner.resumed(), i as u64, "step {i}, margin {margin}");
-            let mut fresh = Planner::with_field_margin(PlannerConfig::default(), margin);
-            assert_eq!(plan, fresh.plan(map, &spec, 3), "step {i}, margin {margin}");
-            let bits = |p: &Planner| {
-                let (field, window) = p.last_field();
-                (
-                    field.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    window,
-                )
-            };
-            assert_eq!(bits(&planner), bits(&fresh), "step {i}, margin {margin}");
-        }
     }
 }

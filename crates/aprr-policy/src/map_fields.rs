@@ -225,4 +225,47 @@ mod tests {
         assert!(at(4, 7) > 0.8, "{}", at(4, 7));
         assert!(frontier.iter().all(|v| (-1.0..=1.0).contains(v)));
     }
+    #[test]
+    fn each_maps_fields_reuse_their_own_last_solve_and_equal_a_fresh_encoding() {
+        let config = NetConfig {
+            map_size: 16,
+            map_factor: 5,
+            map_egocentric: true,
+            map_fields: true,
+            ..NetConfig::default()
+        };
+        let (a, mut b) = (explored_box(), explored_box());
+        for i in 0..30 {
+            for j in 0..40 {
+                let p = Vec2::new(1.5 + 0.05 * i as f32, -1.0 + 0.05 * j as f32);
+                let k = b.cell_index(p).unwrap();
+                b.layer_mut(Channel::Explored)[k] = 1;
+                b.touch_cell(k);
+            }
+        }
+        let plane = 16 * 16;
+        let encode = |map: &SemanticMap, fields: &mut MapFields| {
+            let (mut channels, mut inputs) = (vec![0.0; 3 * plane], [0.0; 3]);
+            encode_fields(
+                &config,
+                map,
+                fields,
+                &mut channels,
+                &mut inputs,
+                &mut Vec::new(),
+            );
+            (channels, inputs)
+        };
+        // Two environments' maps stepped in turn, each with its own planners: the second
+        // encoding of each map reuses its field (no new solve) and equals a fresh one.
+        let (mut fa, mut fb) = (MapFields::default(), MapFields::default());
+        let first = [encode(&a, &mut fa), encode(&b, &mut fb)];
+        let solves = [fa.solves(), fb.solves()];
+        assert!(solves[0] > 0 && solves[1] > 0);
+        let again = [encode(&a, &mut fa), encode(&b, &mut fb)];
+        assert_eq!([fa.solves(), fb.solves()], solves);
+        assert_eq!(first, again);
+        assert_eq!(first[1], encode(&b, &mut MapFields::default()));
+        assert_ne!(first[0], first[1]);
+    }
 }

@@ -185,15 +185,20 @@ mod tests {
         map
     }
 
-    #[test]
-    fn the_frontier_field_points_the_way_and_unseen_goals_read_zero() {
-        let config = NetConfig {
+    /// A 16 x 16 heading-up crop of 25 cm cells with the map fields.
+    fn fields_config() -> NetConfig {
+        NetConfig {
             map_size: 16,
             map_factor: 5,
             map_egocentric: true,
             map_fields: true,
             ..NetConfig::default()
-        };
+        }
+    }
+
+    #[test]
+    fn the_frontier_field_points_the_way_and_unseen_goals_read_zero() {
+        let config = fields_config();
         let map = explored_box();
         let plane = 16 * 16;
         let (mut channels, mut inputs) = (vec![9.0; 3 * plane], [9.0; 3]);
@@ -225,15 +230,10 @@ mod tests {
         assert!(at(4, 7) > 0.8, "{}", at(4, 7));
         assert!(frontier.iter().all(|v| (-1.0..=1.0).contains(v)));
     }
+
     #[test]
     fn each_maps_fields_reuse_their_own_last_solve_and_equal_a_fresh_encoding() {
-        let config = NetConfig {
-            map_size: 16,
-            map_factor: 5,
-            map_egocentric: true,
-            map_fields: true,
-            ..NetConfig::default()
-        };
+        let config = fields_config();
         let (a, mut b) = (explored_box(), explored_box());
         for i in 0..30 {
             for j in 0..40 {

@@ -2,10 +2,13 @@
 //! perception modes, each as the `aprr eval` of that row into its own resumable run directory,
 //! then `tables.md`, `tables.json` and `tables.png` (crate `aprr-tables`), and `timing.json`:
 //! per row this invocation's wall seconds and its episodes' summed wall seconds (recorded with
-//! each episode, so a resumed row still says what it cost), and both totals.
+//! each episode, so a resumed row still says what it cost), and both totals. Rows that differ
+//! only in their last mile run as one pass that shares their exploration (`evaluate_shared`):
+//! the same episodes as each row alone, its wall seconds the group's (`shared_with` names the
+//! others), an episode's own wall seconds the shared steps and its row's.
 
 use anyhow::{Context, Result, bail};
-use aprr_eval::{EpisodeResult, evaluate, read_results};
+use aprr_eval::{EpisodeResult, evaluate, evaluate_shared, read_results};
 use aprr_perception::PerceptionMode;
 use aprr_tables::{
     ROWS, Row, RowRun, SeedRun, Tables, markdown, row_by_key, seed_spreads, update_results_page,
@@ -119,14 +122,73 @@ fn eval_args(
     Ok(v)
 }
 
-/// A row's results (or why it cannot run) and its wall seconds.
+/// A row's results (or why it cannot run) and its wall seconds (of its group, when it shares
+/// its exploration).
 type JobOutcome = (std::result::Result<Vec<EpisodeResult>, String>, f64);
 
-/// Runs every job, `--threads` of them at a time with one worker thread each (results do not
-/// depend on the thread count, and no worker idles at the end of a row while another row
-/// waits), printing a line as each finishes. Returns the outcomes in the jobs' order.
+/// The flags of `aprr eval` (each with a value) in which rows may differ and still share their
+/// exploration: the last mile's, and the name.
+const BRANCH_FLAGS: [&str; 7] = [
+    "--last-mile",
+    "--last-mile-checkpoint",
+    "--last-mile-actions",
+    "--last-mile-turn-deg",
+    "--last-mile-hand-over",
+    "--last-mile-confirm-m",
+    "--name",
+];
+
+/// The arguments of `row` that decide its exploration (the last mile's and the name left out).
+fn exploration_args(row: &Row) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    let mut args = row.eval_args.iter();
+    while let Some(&arg) = args.next() {
+        if BRANCH_FLAGS.contains(&arg) {
+            args.next();
+        } else {
+            out.push(arg);
+        }
+    }
+    out
+}
+
+/// The jobs in groups that share their exploration (the same arguments apart from the last
+/// mile, in the same mode; each group runs as one pass of `evaluate_shared`), longest first by
+/// a rough cost (APRR's exploration about 3 times Rule*'s, an RL policy's 1.5 times; the order
+/// changes only the wall time, never a result). A row that cannot run is a group of its own.
+fn groups(jobs: &[(&Row, PerceptionMode)]) -> Vec<Vec<usize>> {
+    let mut groups: Vec<(Option<(Vec<&str>, PerceptionMode)>, Vec<usize>)> = Vec::new();
+    for (k, &(row, mode)) in jobs.iter().enumerate() {
+        let key = unavailable(row)
+            .is_none()
+            .then(|| (exploration_args(row), mode));
+        match groups.iter_mut().find(|(g, _)| key.is_some() && *g == key) {
+            Some((_, members)) => members.push(k),
+            None => groups.push((key, vec![k])),
+        }
+    }
+    let cost = |members: &[usize]| {
+        let args = exploration_args(jobs[members[0]].0);
+        let agent = args.windows(2).find(|w| w[0] == "--agent").map(|w| w[1]);
+        let explore = match agent {
+            Some("aprr") => 3.0,
+            Some("rl") => 1.5,
+            _ => 1.0,
+        };
+        explore + 0.1 * (members.len() - 1) as f64
+    };
+    let mut out: Vec<Vec<usize>> = groups.into_iter().map(|(_, m)| m).collect();
+    out.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
+    out
+}
+
+/// Runs every job, `--threads` groups at a time with one worker thread each (results do not
+/// depend on the thread count, and no worker idles at the end of a group while another group
+/// waits), printing a line per row as its group finishes. Returns the outcomes in the jobs'
+/// order.
 fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
-    let workers = a.threads.clamp(1, jobs.len().max(1));
+    let groups = groups(jobs);
+    let workers = a.threads.clamp(1, groups.len().max(1));
     let per_job = Args {
         threads: if workers > 1 { 1 } else { a.threads },
         ..a.clone()
@@ -135,26 +197,41 @@ fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>
     let done = std::sync::atomic::AtomicUsize::new(0);
     let slots: Vec<std::sync::Mutex<Option<Result<JobOutcome>>>> =
         jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let store = |k: usize, outcome: Result<JobOutcome>| {
+        *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(outcome);
+    };
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
                 loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    let Some(&(row, mode)) = jobs.get(k) else {
+                    let g = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(members) = groups.get(g) else {
                         break;
                     };
-                    let outcome = run_job(&per_job, row, mode);
-                    let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-                    if let Ok((o, wall)) = &outcome {
-                        println!(
-                            "[{n}/{}] {} ({}): {} ({wall:.0} s)",
-                            jobs.len(),
-                            row.name,
-                            mode.name(),
-                            describe(o)
-                        );
+                    let rows: Vec<_> = members.iter().map(|&k| jobs[k]).collect();
+                    match run_group(&per_job, &rows) {
+                        Ok(outcomes) => {
+                            for (&k, (o, wall)) in members.iter().zip(outcomes) {
+                                let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                                let (row, mode) = jobs[k];
+                                println!(
+                                    "[{}/{}] {} ({}): {} ({wall:.0} s)",
+                                    n + 1,
+                                    jobs.len(),
+                                    row.name,
+                                    mode.name(),
+                                    describe(&o)
+                                );
+                                store(k, Ok((o, wall)));
+                            }
+                        }
+                        Err(e) => {
+                            let why = format!("{e:#}");
+                            for &k in members {
+                                store(k, Err(anyhow::anyhow!("{why}")));
+                            }
+                        }
                     }
-                    *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(outcome);
                 }
             });
         }
@@ -169,15 +246,41 @@ fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>
         .collect()
 }
 
-/// One row in one mode: its results (or why it cannot run here) and its wall seconds.
-fn run_job(a: &Args, row: &Row, mode: PerceptionMode) -> Result<JobOutcome> {
-    let out = a.out.join(format!("runs/{}", row.run_name(mode)));
+/// One group of rows in one mode (rows that share their exploration): their results (or why
+/// they cannot run here) and the group's wall seconds.
+fn run_group(a: &Args, rows: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
     let t = Instant::now();
-    let outcome = match unavailable(row) {
-        Some(why) => Err(why),
-        None => Ok(run_row(a, row, mode, &out, None)?),
-    };
-    Ok((outcome, t.elapsed().as_secs_f64()))
+    if let [(row, _)] = rows
+        && let Some(why) = unavailable(row)
+    {
+        return Ok(vec![(Err(why), t.elapsed().as_secs_f64())]);
+    }
+    let mut prepared = Vec::new();
+    for &(row, mode) in rows {
+        let out = a.out.join(format!("runs/{}", row.run_name(mode)));
+        let args = eval_args(a, row, mode, &out, true, None)?;
+        let parsed = crate::cmd_eval::Args::try_parse_from(&args[1..])
+            .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
+        prepared.push(crate::cmd_eval::prepare(parsed)?);
+    }
+    let configs: Vec<_> = prepared.iter().map(|p| p.config.clone()).collect();
+    let first = &prepared[0];
+    evaluate_shared(&configs, first.split.name(), &first.episodes)?;
+    let wall = t.elapsed().as_secs_f64();
+    prepared
+        .iter()
+        .map(|p| Ok((Ok(requested_results(p)?), wall)))
+        .collect()
+}
+
+/// The results of `p`'s episodes in its run directory.
+fn requested_results(p: &crate::cmd_eval::Prepared) -> Result<Vec<EpisodeResult>> {
+    let wanted: BTreeSet<u32> = p.episodes.iter().map(|e| e.id.0).collect();
+    let all = read_results(&p.config.out.join("episodes.jsonl"))?;
+    Ok(all
+        .into_iter()
+        .filter(|r| wanted.contains(&r.episode))
+        .collect())
 }
 
 /// A row's outcome in one line.
@@ -205,12 +308,7 @@ fn run_row(
         .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
     let p = crate::cmd_eval::prepare(parsed)?;
     evaluate(&p.config, p.split.name(), &p.episodes)?;
-    let wanted: BTreeSet<u32> = p.episodes.iter().map(|e| e.id.0).collect();
-    let all = read_results(&out.join("episodes.jsonl"))?;
-    Ok(all
-        .into_iter()
-        .filter(|r| wanted.contains(&r.episode))
-        .collect())
+    requested_results(&p)
 }
 
 /// Why `row` cannot run here (`None`: it can).
@@ -239,18 +337,34 @@ pub fn run(a: Args) -> Result<()> {
         .flat_map(|r| r.modes.iter().map(move |m| (*r, *m)))
         .collect();
     let finished = run_jobs(&a, &jobs)?;
+    let run_dir_of = |&(row, mode): &(&Row, PerceptionMode)| format!("runs/{}", row.run_name(mode));
+    let mut shared_with = vec![Vec::new(); jobs.len()];
+    for members in groups(&jobs) {
+        for &k in &members {
+            shared_with[k] = members
+                .iter()
+                .filter(|&&o| o != k)
+                .map(|&o| run_dir_of(&jobs[o]))
+                .collect();
+        }
+    }
     let mut runs = Vec::new();
     let mut timing = serde_json::Map::new();
     let mut episode_wall_total = 0.0;
-    for (&(row, mode), (outcome, wall)) in jobs.iter().zip(finished) {
-        let run_dir = format!("runs/{}", row.run_name(mode));
+    for ((job, (outcome, wall)), shared) in jobs.iter().zip(finished).zip(shared_with) {
+        let (row, mode) = *job;
+        let run_dir = run_dir_of(job);
         let out = a.out.join(&run_dir);
         let command = eval_args(&a, row, mode, &out, false, None)?.join(" ");
         let episode_wall: f64 = outcome.iter().flatten().map(|r| r.wall_s).sum();
         episode_wall_total += episode_wall;
         timing.insert(
             run_dir.clone(),
-            serde_json::json!({ "wall_s": wall, "episode_wall_s": episode_wall }),
+            serde_json::json!({
+                "wall_s": wall,
+                "episode_wall_s": episode_wall,
+                "shared_with": shared,
+            }),
         );
         runs.push(RowRun {
             row,
@@ -412,6 +526,49 @@ mod tests {
         );
         let line = describe(&Err(unavailable(&missing).unwrap()));
         assert_eq!(line, "not available: its agent is not built yet");
+    }
+
+    /// Rows that differ only in the last mile share a pass, in each mode apart; the threshold,
+    /// a fixed lambda or another agent is another exploration. APRR's groups come first.
+    #[test]
+    fn rows_that_differ_in_the_last_mile_alone_share_their_exploration() {
+        let jobs: Vec<(&Row, PerceptionMode)> = ROWS
+            .iter()
+            .flat_map(|r| r.modes.iter().map(move |m| (r, *m)))
+            .collect();
+        let named: Vec<Vec<String>> = groups(&jobs)
+            .iter()
+            .map(|g| g.iter().map(|&k| jobs[k].0.run_name(jobs[k].1)).collect())
+            .collect();
+        let group_of = |name: &str| named.iter().find(|g| g.iter().any(|n| n == name)).unwrap();
+        assert_eq!(
+            group_of("rule-gt"),
+            &[
+                "rule-gt",
+                "rule-lm-gt",
+                "rule-lm-alpha30-gt",
+                "rule-greedy-lm-gt"
+            ]
+        );
+        assert_eq!(
+            group_of("rule-det"),
+            &["rule-det", "rule-lm-det", "rule-greedy-lm-det"]
+        );
+        assert_eq!(group_of("rl-det"), &["rl-det", "rl-lm-det"]);
+        assert_eq!(
+            group_of("aprr-gt"),
+            &["aprr-gt", "aprr-alpha30-gt", "aprr-explore-gt"]
+        );
+        for alone in [
+            "aprr-conf0.3-det",
+            "aprr-lambda1-gt",
+            "rule-conf0.3-det",
+            "kuzhum-gt",
+        ] {
+            assert_eq!(group_of(alone), &[alone]);
+        }
+        assert_eq!(named.iter().map(Vec::len).sum::<usize>(), jobs.len());
+        assert!(named[0][0].starts_with("aprr"), "{named:?}");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! `aprr reproduce` runs each row as the `aprr eval` of that row: the same episode lines (wall
-//! times aside); a resumed reproduce writes the same tables. (A row the project lacks is listed
-//! as not available, never dropped: `cmd_reproduce`'s unit tests.)
+//! times aside), also for a row that shares its exploration with another (Rule* and Rule* with
+//! the greedy last mile run as one pass); a resumed reproduce writes the same tables. (A row the
+//! project lacks is listed as not available, never dropped: `cmd_reproduce`'s unit tests.)
 
 mod common;
 use common::aprr;
@@ -32,9 +33,9 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
     let reproduce = [
         "reproduce",
         "--tables",
-        "1",
+        "1,2",
         "--rows",
-        "uniteam,rule,aprr-explore",
+        "uniteam,rule,aprr-explore,rule-greedy-lm",
         "--episodes",
         "2",
         "--out",
@@ -64,6 +65,27 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
     assert_eq!(
         episode_lines(&out.join("runs/uniteam-det")),
         episode_lines(&eval)
+    );
+    let eval_greedy = tmp("eval-greedy");
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "rule",
+        "--last-mile",
+        "greedy-confidence",
+        "--perception",
+        "sim-detector",
+        "--split",
+        "val",
+        "--episodes",
+        "2",
+        "--out",
+        eval_greedy.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert_eq!(
+        episode_lines(&out.join("runs/rule-greedy-lm-det")),
+        episode_lines(&eval_greedy)
     );
     // APRR's row samples from A_final with the shipped weights: what `--agent aprr` does.
     let eval_aprr = tmp("eval-aprr");
@@ -99,6 +121,7 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
             serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap())
                 .unwrap();
         let row = t["runs/uniteam-det"]["episode_wall_s"].as_f64().unwrap();
+        assert_eq!(t["runs/rule-greedy-lm-det"]["shared_with"][0], "runs/rule-det");
         (row, t["episode_wall_s"].as_f64().unwrap())
     };
     let first = timing();
@@ -126,7 +149,7 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         !ok && text.contains("no row `nope`; the rows are fbe, polo"),
         "{text}"
     );
-    for d in [out, eval, eval_aprr] {
+    for d in [out, eval, eval_greedy, eval_aprr] {
         std::fs::remove_dir_all(d).ok();
     }
 }

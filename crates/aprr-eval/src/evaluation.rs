@@ -13,26 +13,21 @@
 
 use crate::episode_result::EpisodeResult;
 use crate::error::{EvalError, EvalResult, io_error};
-use crate::report::{Summary, markdown_table, summarize};
-use crate::run_episode::{LastMileRun, run_episode_observed};
+use crate::report::{Summary, markdown_table};
 use crate::run_manifest::RunManifest;
+use crate::shared_evaluation::evaluate_shared;
 use crate::shipped::{LAST_MILE, POLO_PRIOR, RL_STAR, shipped_checkpoint};
-use crate::viz::write_viz;
 use aprr_agent::{
     Agent, AgentKind, GreedyConfig, GreedyLastMile, LastMile, LastMileConfig, LastMileKind,
     RuleAgent, RuleConfig,
 };
 use aprr_policy::{ActionSelection, AprrAgent, LambdaMode, RlAgent};
 use aprr_run_dir::{RunLock, atomic_write, move_aside};
-use aprr_sim::{Env, Episode, HomeLibrary, SimConfig};
-use aprr_sim_perception::{PerceptionConfig, make_perception};
-use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
-use std::collections::{BTreeMap, BTreeSet};
-use std::io::Write;
+use aprr_sim::{Episode, SimConfig};
+use aprr_sim_perception::PerceptionConfig;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Instant;
 
 /// The files of a run directory that `force_new` moves aside.
 const RUN_FILES: [&str; 5] = [
@@ -147,7 +142,7 @@ impl std::fmt::Debug for ExternalAgent {
 
 /// The method's display name (as in the paper's tables: `Rule*`, `Rule* + L-M`; ours
 /// `Rule* + greedy L-M`).
-fn agent_name(config: &EvalConfig) -> String {
+pub(crate) fn agent_name(config: &EvalConfig) -> String {
     if let Some(name) = config
         .name
         .as_ref()
@@ -176,7 +171,7 @@ fn agent_name(config: &EvalConfig) -> String {
 }
 
 /// The Rule* / FBE config the agent runs with (APRR: its Rule Model's; `None` for RL*).
-fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
+pub(crate) fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
     if config.external.is_some() {
         return None;
     }
@@ -200,7 +195,7 @@ fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
     }
 }
 
-fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
+pub(crate) fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
     if let Some(external) = &config.external {
         return (external.make)();
     }
@@ -262,7 +257,7 @@ fn read_polo_prior(path: &Path) -> EvalResult<Arc<aprr_agent::PoloPrior>> {
 }
 
 /// The last-mile agent of `config` (`None` without one).
-fn make_last_mile(config: &EvalConfig) -> EvalResult<Option<Box<dyn LastMile>>> {
+pub(crate) fn make_last_mile(config: &EvalConfig) -> EvalResult<Option<Box<dyn LastMile>>> {
     match config.last_mile {
         LastMileKind::None => Ok(None),
         LastMileKind::GreedyConfidence => {
@@ -293,7 +288,7 @@ pub fn read_results(path: &Path) -> EvalResult<Vec<EpisodeResult>> {
 }
 
 /// The results of `path` and whether a truncated last line was dropped.
-fn read_results_file(path: &Path) -> EvalResult<(Vec<EpisodeResult>, bool)> {
+pub(crate) fn read_results_file(path: &Path) -> EvalResult<(Vec<EpisodeResult>, bool)> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), false)),
@@ -329,7 +324,7 @@ fn read_results_file(path: &Path) -> EvalResult<(Vec<EpisodeResult>, bool)> {
 }
 
 /// Rewrites the results file with exactly `results` (drops a truncated tail), atomically.
-fn rewrite(path: &Path, results: &[EpisodeResult]) -> EvalResult<()> {
+pub(crate) fn rewrite(path: &Path, results: &[EpisodeResult]) -> EvalResult<()> {
     let mut text = String::new();
     for r in results {
         text.push_str(&serde_json::to_string(r).expect("results serialise"));
@@ -343,7 +338,7 @@ fn run_dir_error(e: aprr_run_dir::RunDirError) -> EvalError {
 }
 
 /// Locks `out`, checks (or, with `force_new`, starts) its manifest and returns the lock.
-fn open_run_dir(config: &EvalConfig, manifest: &RunManifest) -> EvalResult<RunLock> {
+pub(crate) fn open_run_dir(config: &EvalConfig, manifest: &RunManifest) -> EvalResult<RunLock> {
     let out = &config.out;
     std::fs::create_dir_all(out).map_err(io_error(out))?;
     let lock = RunLock::acquire(out).map_err(run_dir_error)?;
@@ -390,217 +385,11 @@ fn open_run_dir(config: &EvalConfig, manifest: &RunManifest) -> EvalResult<RunLo
 
 /// Evaluates `config` on `episodes` (validated: at least one) and returns the summary.
 pub fn evaluate(config: &EvalConfig, split: &str, episodes: &[Episode]) -> EvalResult<Summary> {
-    if episodes.is_empty() {
-        return Err(EvalError::Invalid("no episodes to evaluate".into()));
-    }
-    if config.threads == 0 {
-        return Err(EvalError::Invalid("threads must be at least 1".into()));
-    }
-    let requested: BTreeSet<u32> = episodes.iter().map(|e| e.id.0).collect();
-    if requested.len() != episodes.len() {
-        return Err(EvalError::Invalid(
-            "the episode list names an episode id twice".into(),
-        ));
-    }
-    // Validate everything before touching the directory: a bad agent, checkpoint or perception
-    // leaves it as it was.
-    make_agent(config)?;
-    make_last_mile(config)?;
-    config
-        .last_mile_config
-        .validate()
-        .map_err(|e| EvalError::Invalid(e.to_string()))?;
-    make_perception(&config.perception)?;
-    let manifest = RunManifest::of(config, split, rule_config(config).as_ref())?;
-    let _lock = open_run_dir(config, &manifest)?;
-    let results_path = config.out.join("episodes.jsonl");
-    // Every finished episode stays in the file, requested now or not.
-    let (mut done, truncated) = read_results_file(&results_path)?;
-    if truncated {
-        rewrite(&results_path, &done)?;
-    }
-    let done_ids: BTreeSet<u32> = done.iter().map(|r| r.episode).collect();
-    let pending: Vec<(usize, Episode)> = episodes
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|(_, e)| !done_ids.contains(&e.id.0))
-        .collect();
-    let already = episodes.len() - pending.len();
-
-    let started = Instant::now();
-    let library = Arc::new(HomeLibrary::new(config.sim.clone()));
-    let bar = progress_bar(config, episodes.len() as u64, already as u64);
-    let line_every = (episodes.len() / 20).max(1);
-    let mut file = std::fs::OpenOptions::new()
-        .append(true)
-        .create(true)
-        .open(&results_path)
-        .map_err(io_error(&results_path))?;
-    let (tx, rx) = std::sync::mpsc::channel::<(usize, EvalResult<EpisodeResult>)>();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(config.threads)
-        .build()
-        .map_err(|e| EvalError::Invalid(e.to_string()))?;
-    let worker_config = config.clone();
-    let jobs = pending.clone();
-    let worker = std::thread::spawn(move || {
-        pool.install(|| {
-            jobs.par_iter().for_each_init(
-                || {
-                    let env = Env::new(library.clone());
-                    (
-                        env,
-                        make_perception(&worker_config.perception),
-                        make_agent(&worker_config),
-                        make_last_mile(&worker_config),
-                    )
-                },
-                |(env, detector, agent, last_mile), &(order, episode)| {
-                    let result = match (detector, agent, last_mile) {
-                        (Ok(d), Ok(a), Ok(lm)) => run_one(
-                            env,
-                            d.as_mut(),
-                            a.as_mut(),
-                            lm.as_mut().map(|b| &mut **b as &mut dyn LastMile),
-                            &episode,
-                            &worker_config,
-                            order,
-                        ),
-                        _ => Err(EvalError::Invalid(
-                            "could not build the detector or the agent".into(),
-                        )),
-                    };
-                    // The receiver only goes away on an error, when the results no longer matter.
-                    let _ = tx.send((order, result));
-                },
-            )
-        })
-    });
-    // Write in episode order: hold results until all before them are in.
-    let mut waiting: BTreeMap<usize, EpisodeResult> = BTreeMap::new();
-    let mut next = 0;
-    let mut first_error = None;
-    for (order, result) in rx {
-        match result {
-            Ok(r) => {
-                waiting.insert(order, r);
-            }
-            Err(e) => {
-                first_error.get_or_insert(e);
-                continue;
-            }
-        }
-        while next < pending.len() && waiting.contains_key(&pending[next].0) {
-            let r = waiting.remove(&pending[next].0).expect("present");
-            writeln!(
-                file,
-                "{}",
-                serde_json::to_string(&r).expect("results serialise")
-            )
-            .map_err(io_error(&results_path))?;
-            file.flush().map_err(io_error(&results_path))?;
-            done.push(r);
-            next += 1;
-            bar.inc(1);
-            let finished = already + next;
-            if !config.progress
-                && (finished.is_multiple_of(line_every) || finished == episodes.len())
-            {
-                // No terminal (a batch job): a plain line now and then shows it is alive.
-                eprintln!(
-                    "{} + {}: {finished}/{} episodes, {:.0} s",
-                    agent_name(config),
-                    config.perception.mode.name(),
-                    episodes.len(),
-                    started.elapsed().as_secs_f64()
-                );
-            }
-        }
-    }
-    worker
-        .join()
-        .map_err(|_| EvalError::Invalid("an evaluation worker panicked".into()))?;
-    bar.finish_and_clear();
-    if let Some(e) = first_error {
-        return Err(e);
-    }
-    // The summary is of the requested episodes (others finished earlier stay in the file).
-    done.retain(|r| requested.contains(&r.episode));
-    done.sort_by_key(|r| r.episode);
-    let mut summary = summarize(
-        &agent_name(config),
-        config.perception.mode.name(),
-        split,
-        &done,
-        started.elapsed().as_secs_f64(),
-    );
-    summary.run = Some(manifest);
-    write_summary(&config.out, &summary)?;
-    Ok(summary)
+    let mut summaries = evaluate_shared(std::slice::from_ref(config), split, episodes)?;
+    Ok(summaries.pop().expect("one summary per config"))
 }
 
-fn run_one(
-    env: &mut Env,
-    detector: &mut dyn aprr_sim_perception::SimPerception,
-    agent: &mut dyn Agent,
-    last_mile: Option<&mut dyn LastMile>,
-    episode: &Episode,
-    config: &EvalConfig,
-    order: usize,
-) -> EvalResult<EpisodeResult> {
-    let keep = if order < config.viz { 8 } else { 0 };
-    let last_mile = last_mile.map(|agent| LastMileRun {
-        agent,
-        config: &config.last_mile_config,
-    });
-    let (result, trajectory) = run_episode_observed(
-        env,
-        detector,
-        agent,
-        last_mile,
-        episode,
-        keep,
-        &mut |_, _| Ok(()),
-    )?;
-    if order < config.viz {
-        let hand_over = result.exploration_stop.map(|s| s.step);
-        write_viz(
-            &config.out,
-            env,
-            episode,
-            &trajectory,
-            agent.semantic_map(),
-            hand_over,
-            agent.lambda_trace(),
-        )?;
-    }
-    Ok(result)
-}
-
-fn progress_bar(config: &EvalConfig, total: u64, done: u64) -> ProgressBar {
-    let bar = if config.progress {
-        ProgressBar::new(total)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} episodes, {elapsed} elapsed, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message(format!(
-        "{} + {}",
-        agent_name(config),
-        config.perception.mode.name()
-    ));
-    bar.set_position(done);
-    bar
-}
-
-fn write_summary(out: &Path, summary: &Summary) -> EvalResult<()> {
+pub(crate) fn write_summary(out: &Path, summary: &Summary) -> EvalResult<()> {
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(summary).expect("summary serialises");
     atomic_write(&path, text.as_bytes()).map_err(run_dir_error)?;

@@ -2,6 +2,7 @@
 //! in parallel, resumably, and reports the paper's metrics. Ground truth enters here, and only
 //! here and in the detector's input: metrics read the simulator's privileged information.
 
+mod episode_progress;
 mod episode_result;
 mod error;
 mod evaluation;
@@ -10,6 +11,7 @@ mod paired;
 mod report;
 mod run_episode;
 mod run_manifest;
+mod shared_evaluation;
 mod shipped;
 mod viz;
 
@@ -24,8 +26,11 @@ pub use paired::{
 };
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
-pub use run_episode::{LastMileRun, Trajectory, run_episode, run_episode_observed};
+pub use run_episode::{
+    LastMileRun, Trajectory, run_episode, run_episode_branches, run_episode_observed,
+};
 pub use run_manifest::{RUN_MANIFEST_VERSION, RunManifest};
+pub use shared_evaluation::evaluate_shared;
 pub use shipped::{
     APRR_EXPLORE, LAST_MILE, LAST_MILE_ALPHA30, POLO_PRIOR, RL_STAR, shipped_checkpoint,
 };

@@ -1,12 +1,12 @@
-//! Runs one episode: perception, agent and simulator in a loop, then the metrics.
+//! Runs one episode: perception, agent and simulator in a loop, then the metrics; with several
+//! last miles, one exploration shared by all of them up to each one's hand-over.
 
-use crate::episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
+use crate::episode_progress::EpisodeProgress;
+use crate::episode_result::EpisodeResult;
 use crate::error::{EvalError, EvalResult};
-use crate::metrics::EpisodeMetrics;
-use aprr_agent::{Agent, HandOver, LastMile, LastMileConfig, Percept};
-use aprr_perception::{Detections, Vocabulary};
-use aprr_sim::{EndReason, Env, Episode};
-use aprr_sim_perception::{SimFrame, SimPerception};
+use aprr_agent::{Agent, HandOver, LastMile, LastMileConfig};
+use aprr_sim::{Env, Episode};
+use aprr_sim_perception::SimPerception;
 use aprr_types::{Action, Pose2, RgbImage};
 use std::time::Instant;
 
@@ -62,140 +62,128 @@ pub fn run_episode_observed(
     env: &mut Env,
     detector: &mut dyn SimPerception,
     agent: &mut dyn Agent,
-    mut last_mile: Option<LastMileRun<'_>>,
+    last_mile: Option<LastMileRun<'_>>,
     episode: &Episode,
     keep_frames: usize,
     observe: &mut dyn FnMut(&Env, u32) -> EvalResult<()>,
 ) -> EvalResult<(EpisodeResult, Trajectory)> {
-    let t0 = Instant::now();
-    env.reset(episode)?;
-    let start = glam::Vec2::new(episode.start.x, episode.start.y);
-    let shortest = env
-        .geometry()
-        .map_or(f32::INFINITY, |g| g.field.distance_at(start));
-    detector.reset(perception_seed(episode));
-    agent.reset(episode.goal);
-    let vocabulary = Vocabulary::for_goal(episode.goal);
-    let mut detections = Detections::default();
-    let mut trajectory = Trajectory {
-        poses: vec![episode.start],
-        frames: Vec::new(),
-    };
-    let mut path = 0.0f32;
-    let mut first_stoppable_step = None;
-    let mut step = 0u32;
-    let mut handed_over: Option<ExplorationStop> = None;
-    let (mut last_mile_steps, mut budget_spent) = (0u32, false);
-    if let Some(lm) = last_mile.as_mut() {
-        lm.agent.reset(episode.goal);
+    let mut branches = [last_mile];
+    let mut out = run_episode_branches(
+        env,
+        detector,
+        agent,
+        &mut branches,
+        episode,
+        keep_frames,
+        observe,
+    )?;
+    Ok(out.pop().expect("one result per branch"))
+}
+
+/// Runs `episode` once for each of `branches` (a last mile, or none), as
+/// [`run_episode_observed`] would run it with that branch alone, but with the exploration
+/// agent's steps shared: the branches follow one exploration until a branch's hand-over, where
+/// the episode (simulator, detector, loop state) is copied and that branch goes on in its copy
+/// to its end, while the others go on with the exploration. Returns one result per branch, in
+/// order, each the same as the branch's own run gives (wall times aside: each counts the shared
+/// steps and its own, not the other branches'). `observe` sees every frame any branch acts on. A
+/// detector that cannot be copied ([`SimPerception::fork`]) is an error when a branch must leave
+/// while others go on.
+pub fn run_episode_branches(
+    env: &mut Env,
+    detector: &mut dyn SimPerception,
+    agent: &mut dyn Agent,
+    branches: &mut [Option<LastMileRun<'_>>],
+    episode: &Episode,
+    keep_frames: usize,
+    observe: &mut dyn FnMut(&Env, u32) -> EvalResult<()>,
+) -> EvalResult<Vec<(EpisodeResult, Trajectory)>> {
+    let mut p = EpisodeProgress::start(env, detector, agent, branches, episode)?;
+    let mut results: Vec<Option<(EpisodeResult, Trajectory)>> = vec![None; branches.len()];
+    // The branches still following the exploration agent.
+    let mut following: Vec<usize> = (0..branches.len()).collect();
+    'episode: loop {
+        observe(env, p.step)?;
+        p.perceive(env, detector)?;
+        let action = agent.act(&p.percept(env));
+        p.check(agent)?;
+        let (leaving, staying): (Vec<usize>, Vec<usize>) = following.iter().partition(|&&i| {
+            branches[i]
+                .as_ref()
+                .is_some_and(|lm| action == Action::Stop || confirmed_near(&*agent, lm))
+        });
+        for (k, &i) in leaving.iter().enumerate() {
+            let lm = branches[i]
+                .as_mut()
+                .expect("a leaving branch has a last mile");
+            if staying.is_empty() && k + 1 == leaving.len() {
+                // The last branch to leave goes on in the episode itself.
+                let r = last_mile(p, env, detector, agent, lm, action, keep_frames, observe)?;
+                results[i] = Some(r);
+                break 'episode;
+            }
+            let t = Instant::now();
+            let mut branch_env = env.clone();
+            let mut branch_detector = detector.fork().ok_or_else(|| {
+                EvalError::Invalid(
+                    "this detector cannot be copied, so an episode cannot branch at a \
+                     hand-over: evaluate one last mile at a time"
+                        .into(),
+                )
+            })?;
+            let r = last_mile(
+                p.clone(),
+                &mut branch_env,
+                branch_detector.as_mut(),
+                agent,
+                lm,
+                action,
+                keep_frames,
+                observe,
+            )?;
+            results[i] = Some(r);
+            p.spent_elsewhere(t.elapsed());
+        }
+        following = staying;
+        if let Some(last) = p.execute(env, action, keep_frames)? {
+            // Every branch still following ends here, the same way.
+            let r = p.finish(env, &*agent, None, last);
+            for &i in &following {
+                results[i] = Some(r.clone());
+            }
+            break;
+        }
     }
-    let last = loop {
-        observe(env, step)?;
-        step += 1;
-        let (mut action, hand_over) = {
-            let obs = env.observation().expect("reset sets an observation");
-            let frame = SimFrame::of(env).expect("reset sets an observation");
-            detector.detect(&frame, &vocabulary, &mut detections)?;
-            let percept = Percept {
-                observation: obs,
-                detections: &detections,
-            };
-            match (&mut last_mile, handed_over.is_some()) {
-                (Some(lm), true) => (lm.agent.act(&percept), false),
-                (lm, _) => {
-                    let a = agent.act(&percept);
-                    let hands_over = lm
-                        .as_ref()
-                        .is_some_and(|lm| a == Action::Stop || confirmed_near(&*agent, lm));
-                    (a, hands_over)
-                }
-            }
-        };
-        if let Some(message) = agent.take_failure() {
-            return Err(EvalError::Agent {
-                episode: episode.id.0,
-                message,
-            });
+    Ok(results
+        .into_iter()
+        .map(|r| r.expect("every branch ends"))
+        .collect())
+}
+
+/// The episode `p` from the hand-over to `lm` (the exploration agent chose `explored` on this
+/// frame) to its end.
+#[allow(clippy::too_many_arguments)]
+fn last_mile(
+    mut p: EpisodeProgress,
+    env: &mut Env,
+    detector: &mut dyn SimPerception,
+    agent: &mut dyn Agent,
+    lm: &mut LastMileRun<'_>,
+    explored: Action,
+    keep_frames: usize,
+    observe: &mut dyn FnMut(&Env, u32) -> EvalResult<()>,
+) -> EvalResult<(EpisodeResult, Trajectory)> {
+    let mut action = p.hand_over(env, &*agent, lm, explored);
+    loop {
+        action = p.within_budget(lm, action);
+        if let Some(last) = p.execute(env, action, keep_frames)? {
+            return Ok(p.finish(env, &*agent, Some(&*lm.agent), last));
         }
-        if hand_over && let Some(lm) = last_mile.as_mut() {
-            let pose = *trajectory.poses.last().expect("start pose");
-            let confirmed = action != Action::Stop;
-            handed_over = Some(ExplorationStop::at(
-                step - 1,
-                pose,
-                env.privileged().as_ref(),
-                confirmed,
-            ));
-            env.set_turn_angle_deg(lm.config.turn_deg);
-            lm.agent.take_over(agent.semantic_map(), lm.config.turn_deg);
-            let obs = env.observation().expect("reset sets an observation");
-            action = lm.agent.act(&Percept {
-                observation: obs,
-                detections: &detections,
-            });
-        }
-        if let Some(lm) = last_mile.as_ref().filter(|_| handed_over.is_some()) {
-            last_mile_steps += 1;
-            if last_mile_steps >= lm.config.max_steps && action != Action::Stop {
-                // The last mile's budget is spent: the robot stops where it is.
-                action = Action::Stop;
-                budget_spent = true;
-            }
-        }
-        let before = *trajectory.poses.last().expect("start pose");
-        let r = env.step(action)?;
-        let p = r.privileged;
-        path += before.distance(&p.pose);
-        trajectory.poses.push(p.pose);
-        if p.success_if_stopped && first_stoppable_step.is_none() {
-            first_stoppable_step = Some(p.steps);
-        }
-        if keep_frames > 0 {
-            if trajectory.frames.len() == keep_frames {
-                trajectory.frames.remove(0);
-            }
-            trajectory.frames.push(r.observation.rgb.clone());
-        }
-        if r.done {
-            break p;
-        }
-    };
-    let m = EpisodeMetrics::from_final(&last, shortest, path, &env.config().episode);
-    let end_reason = match (last.end, &last_mile, handed_over.is_some()) {
-        (Some(EndReason::Stop), Some(_), true) if budget_spent => {
-            "stop:last_mile:budget".to_string()
-        }
-        (Some(EndReason::Stop), Some(lm), true) => format!(
-            "stop:last_mile:{}",
-            lm.agent.stop_reason().unwrap_or("agent")
-        ),
-        (Some(EndReason::Stop), _, _) => {
-            format!("stop:{}", agent.stop_reason().unwrap_or("agent"))
-        }
-        _ => "max_steps".to_string(),
-    };
-    let result = EpisodeResult {
-        episode: episode.id.0,
-        home: episode.home.0,
-        goal: episode.goal.to_string(),
-        metrics: m,
-        steps: last.steps,
-        collisions: last.collisions,
-        path_length_m: path,
-        shortest_path_m: shortest,
-        final_coverage: last.target_coverage,
-        first_stoppable_step,
-        end_reason,
-        exploration_stop: handed_over,
-        mixture: agent
-            .mixture()
-            .map(|(mean_lambda, overrule_share)| MixtureStats {
-                mean_lambda,
-                overrule_share,
-            }),
-        wall_s: t0.elapsed().as_secs_f64(),
-    };
-    Ok((result, trajectory))
+        observe(env, p.step)?;
+        p.perceive(env, detector)?;
+        action = lm.agent.act(&p.percept(env));
+        p.check(agent)?;
+    }
 }
 
 /// Whether the exploration agent has confirmed the target within the last mile's hand-over

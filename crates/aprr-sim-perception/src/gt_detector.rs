@@ -6,7 +6,7 @@ use aprr_sim::{GroundTruth, InstanceKind};
 use aprr_types::InstanceId;
 
 /// Ground-truth perception.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct GtDetector {
     slots: Vec<u32>,
 }
@@ -91,5 +91,9 @@ impl SimPerception for GtDetector {
             out,
         );
         Ok(())
+    }
+
+    fn fork(&self) -> Option<Box<dyn SimPerception>> {
+        Some(Box::new(self.clone()))
     }
 }

@@ -98,7 +98,7 @@ pub struct FalsePositive {
 }
 
 /// The simulated detector.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct SimDetector {
     config: SimDetectorConfig,
     rng: ChaCha8Rng,
@@ -472,5 +472,9 @@ impl SimPerception for SimDetector {
 
     fn reset(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
+    fn fork(&self) -> Option<Box<dyn SimPerception>> {
+        Some(Box::new(self.clone()))
     }
 }

@@ -50,6 +50,12 @@ pub trait SimPerception: Send {
     fn reset(&mut self, seed: u64) {
         let _ = seed;
     }
+
+    /// A copy in the same state (random stream included), which goes on independently: to branch
+    /// an episode. `None` when this detector cannot be copied (an image model).
+    fn fork(&self) -> Option<Box<dyn SimPerception>> {
+        None
+    }
 }
 
 /// An image detector (an ONNX model, say) in the simulator: it sees the frame, never the truth.

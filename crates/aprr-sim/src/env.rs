@@ -81,6 +81,7 @@ pub struct GroundTruth<'a> {
     pub camera: Camera,
 }
 
+#[derive(Clone)]
 struct Running {
     episode: Episode,
     home: Arc<Home>,
@@ -90,7 +91,9 @@ struct Running {
     privileged: Privileged,
 }
 
-/// One simulated robot in one episode at a time.
+/// One simulated robot in one episode at a time. A clone is the same episode at the same step
+/// (it goes on independently: to branch an episode).
+#[derive(Clone)]
 pub struct Env {
     library: Arc<HomeLibrary>,
     config: SimConfig,

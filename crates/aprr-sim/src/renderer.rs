@@ -68,7 +68,7 @@ impl Coverage {
 /// A reusable renderer: holds the ray table of its camera shape (shared with every renderer of
 /// that shape: `ray_table.rs`) and per-frame working buffers, so rendering allocates nothing
 /// once warmed up for a resolution.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Renderer {
     key: RayKey,
     /// Unit camera-space ray directions, `[H, W]`.

@@ -256,6 +256,8 @@ pub const ROWS: &[Row] = &[
             LAST_MILE_ALPHA30,
             "--last-mile-actions",
             "auto",
+            "--last-mile-turn-deg",
+            "30",
         ],
         needs: &[APRR_EXPLORE, LAST_MILE_ALPHA30],
         paper: [paper(68.3, 2.39, 0.0343, "GT"), None],
@@ -376,6 +378,24 @@ mod tests {
             }
         }
         assert_eq!(row_by_key("rule-lm").unwrap().name, "Rule* + L-M");
+        // A last mile trained with 30-degree turns is evaluated turning by 30 degrees (the
+        // checkpoint does not say its angle; the default is 15).
+        for r in ROWS
+            .iter()
+            .filter(|r| r.eval_args.contains(&LAST_MILE_ALPHA30))
+        {
+            let turn = r
+                .eval_args
+                .windows(2)
+                .find(|w| w[0] == "--last-mile-turn-deg")
+                .map(|w| w[1]);
+            assert_eq!(
+                turn,
+                Some("30"),
+                "{} turns by its checkpoint's angle",
+                r.key
+            );
+        }
         assert_eq!(row_by_key("rule").unwrap().run_name(DET), "rule-det");
     }
 }

@@ -121,7 +121,10 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
             serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap())
                 .unwrap();
         let row = t["runs/uniteam-det"]["episode_wall_s"].as_f64().unwrap();
-        assert_eq!(t["runs/rule-greedy-lm-det"]["shared_with"][0], "runs/rule-det");
+        assert_eq!(
+            t["runs/rule-greedy-lm-det"]["shared_with"][0],
+            "runs/rule-det"
+        );
         (row, t["episode_wall_s"].as_f64().unwrap())
     };
     let first = timing();

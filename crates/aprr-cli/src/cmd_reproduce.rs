@@ -138,6 +138,10 @@ const BRANCH_FLAGS: [&str; 7] = [
     "--name",
 ];
 
+/// What rows that share their exploration have in common: their exploration's arguments and
+/// the perception mode.
+type ExplorationKey = (Vec<&'static str>, PerceptionMode);
+
 /// The arguments of `row` that decide its exploration (the last mile's and the name left out).
 fn exploration_args(row: &Row) -> Vec<&'static str> {
     let mut out = Vec::new();
@@ -157,7 +161,7 @@ fn exploration_args(row: &Row) -> Vec<&'static str> {
 /// a rough cost (APRR's exploration about 3 times Rule*'s, an RL policy's 1.5 times; the order
 /// changes only the wall time, never a result). A row that cannot run is a group of its own.
 fn groups(jobs: &[(&Row, PerceptionMode)]) -> Vec<Vec<usize>> {
-    let mut groups: Vec<(Option<(Vec<&str>, PerceptionMode)>, Vec<usize>)> = Vec::new();
+    let mut groups: Vec<(Option<ExplorationKey>, Vec<usize>)> = Vec::new();
     for (k, &(row, mode)) in jobs.iter().enumerate() {
         let key = unavailable(row)
             .is_none()

@@ -110,17 +110,17 @@ pub fn evaluate_shared(
         for (&c, r) in jobs[order].needed.iter().zip(results) {
             outs[c].waiting.insert(order, r);
             let written = write_ready(&mut outs[c])?;
-            if let Some((from, finished)) = written.filter(|_| !first.progress) {
-                if (from..=finished).any(|k| k.is_multiple_of(line_every) || k == episodes.len()) {
-                    // No terminal (a batch job): a plain line now and then shows it is alive.
-                    eprintln!(
-                        "{} + {}: {finished}/{} episodes, {:.0} s",
-                        agent_name(&configs[c]),
-                        configs[c].perception.mode.name(),
-                        episodes.len(),
-                        started.elapsed().as_secs_f64()
-                    );
-                }
+            // No terminal (a batch job): a plain line now and then shows it is alive.
+            if let Some((from, finished)) = written.filter(|_| !first.progress)
+                && (from..=finished).any(|k| k.is_multiple_of(line_every) || k == episodes.len())
+            {
+                eprintln!(
+                    "{} + {}: {finished}/{} episodes, {:.0} s",
+                    agent_name(&configs[c]),
+                    configs[c].perception.mode.name(),
+                    episodes.len(),
+                    started.elapsed().as_secs_f64()
+                );
             }
         }
         bar.inc(1);

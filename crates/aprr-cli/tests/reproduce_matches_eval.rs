@@ -26,6 +26,26 @@ fn episode_lines(dir: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// Runs `aprr eval` with `agent_args` on the first 2 val episodes into a fresh directory `name`
+/// and checks that its episode lines are those of the reproduce row `row` under `out`.
+fn assert_row_equals_eval(out: &Path, row: &str, name: &str, agent_args: &[&str]) {
+    let eval = tmp(name);
+    let mut args = vec!["eval"];
+    args.extend_from_slice(agent_args);
+    args.extend([
+        "--split",
+        "val",
+        "--episodes",
+        "2",
+        "--out",
+        eval.to_str().unwrap(),
+    ]);
+    let (ok, text) = aprr(&args);
+    assert!(ok, "{text}");
+    assert_eq!(episode_lines(&out.join(row)), episode_lines(&eval), "{row}");
+    std::fs::remove_dir_all(eval).ok();
+}
+
 #[test]
 fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
     let out = tmp("tables");
@@ -43,67 +63,37 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
     ];
     let (ok, text) = aprr(&reproduce);
     assert!(ok, "{text}");
-    let eval = tmp("eval");
-    let (ok, text) = aprr(&[
-        "eval",
+    let config = config.to_str().unwrap();
+    let uniteam = [
         "--agent",
         "rule",
         "--agent-config",
-        config.to_str().unwrap(),
+        config,
         "--name",
         "UniTeam",
         "--perception",
         "sim-detector",
-        "--split",
-        "val",
-        "--episodes",
-        "2",
-        "--out",
-        eval.to_str().unwrap(),
-    ]);
-    assert!(ok, "{text}");
-    assert_eq!(
-        episode_lines(&out.join("runs/uniteam-det")),
-        episode_lines(&eval)
-    );
-    let eval_greedy = tmp("eval-greedy");
-    let (ok, text) = aprr(&[
-        "eval",
-        "--agent",
-        "rule",
-        "--last-mile",
-        "greedy-confidence",
-        "--perception",
-        "sim-detector",
-        "--split",
-        "val",
-        "--episodes",
-        "2",
-        "--out",
-        eval_greedy.to_str().unwrap(),
-    ]);
-    assert!(ok, "{text}");
-    assert_eq!(
-        episode_lines(&out.join("runs/rule-greedy-lm-det")),
-        episode_lines(&eval_greedy)
+    ];
+    assert_row_equals_eval(&out, "runs/uniteam-det", "eval", &uniteam);
+    assert_row_equals_eval(
+        &out,
+        "runs/rule-greedy-lm-det",
+        "eval-greedy",
+        &[
+            "--agent",
+            "rule",
+            "--last-mile",
+            "greedy-confidence",
+            "--perception",
+            "sim-detector",
+        ],
     );
     // APRR's row samples from A_final with the shipped weights: what `--agent aprr` does.
-    let eval_aprr = tmp("eval-aprr");
-    let (ok, text) = aprr(&[
-        "eval",
-        "--agent",
-        "aprr",
-        "--split",
-        "val",
-        "--episodes",
-        "2",
-        "--out",
-        eval_aprr.to_str().unwrap(),
-    ]);
-    assert!(ok, "{text}");
-    assert_eq!(
-        episode_lines(&out.join("runs/aprr-explore-gt")),
-        episode_lines(&eval_aprr)
+    assert_row_equals_eval(
+        &out,
+        "runs/aprr-explore-gt",
+        "eval-aprr",
+        &["--agent", "aprr"],
     );
     let tables = std::fs::read_to_string(out.join("tables.md")).unwrap();
     assert!(
@@ -152,7 +142,5 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         !ok && text.contains("no row `nope`; the rows are fbe, polo"),
         "{text}"
     );
-    for d in [out, eval, eval_greedy, eval_aprr] {
-        std::fs::remove_dir_all(d).ok();
-    }
+    std::fs::remove_dir_all(out).ok();
 }

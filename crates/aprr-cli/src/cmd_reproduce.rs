@@ -262,10 +262,7 @@ fn run_group(a: &Args, rows: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome
     let mut prepared = Vec::new();
     for &(row, mode) in rows {
         let out = a.out.join(format!("runs/{}", row.run_name(mode)));
-        let args = eval_args(a, row, mode, &out, true, None)?;
-        let parsed = crate::cmd_eval::Args::try_parse_from(&args[1..])
-            .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
-        prepared.push(crate::cmd_eval::prepare(parsed)?);
+        prepared.push(prepare_row(a, row, mode, &out, None)?);
     }
     let configs: Vec<_> = prepared.iter().map(|p| p.config.clone()).collect();
     let first = &prepared[0];
@@ -307,12 +304,24 @@ fn run_row(
     out: &Path,
     weights: Option<&Path>,
 ) -> Result<Vec<EpisodeResult>> {
+    let p = prepare_row(a, row, mode, out, weights)?;
+    evaluate(&p.config, p.split.name(), &p.episodes)?;
+    requested_results(&p)
+}
+
+/// The evaluation of `row` in `mode` into `out` (with `weights` for its shipped ones), as
+/// `aprr eval` of its arguments prepares it.
+fn prepare_row(
+    a: &Args,
+    row: &Row,
+    mode: PerceptionMode,
+    out: &Path,
+    weights: Option<&Path>,
+) -> Result<crate::cmd_eval::Prepared> {
     let args = eval_args(a, row, mode, out, true, weights)?;
     let parsed = crate::cmd_eval::Args::try_parse_from(&args[1..])
         .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
-    let p = crate::cmd_eval::prepare(parsed)?;
-    evaluate(&p.config, p.split.name(), &p.episodes)?;
-    requested_results(&p)
+    crate::cmd_eval::prepare(parsed)
 }
 
 /// Why `row` cannot run here (`None`: it can).

@@ -8,8 +8,10 @@ venv=target/py-venv
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q "maturin>=1.7,<2" "numpy>=1.21" "gymnasium>=1.0" "pytest>=7"
 rm -rf target/wheels
-# Release, as pip builds it (maturin's `--profile test` would build the library as a test harness).
-"$venv/bin/maturin" build -q --release -m crates/aprr-py/Cargo.toml --out target/wheels
+# The dev profile, which `cargo test` uses too (Cargo.toml): the wheel reuses most of the test
+# build instead of a release build of its own; the code is the same as pip's release build
+# (maturin's `--profile test` would build the library as a test harness).
+"$venv/bin/maturin" build -q --profile dev -m crates/aprr-py/Cargo.toml --out target/wheels
 "$venv/bin/pip" install -q --force-reinstall --no-deps target/wheels/aprr-*.whl
 # The CLI the tests compare with: `cargo test`'s build when there is one.
 bin=target/debug/aprr

@@ -75,14 +75,18 @@ fn successes(m: &[UpdateMetrics]) -> f32 {
 
 #[test]
 fn cloning_the_teacher_then_ppo_finishes_last_miles() {
-    let cloned = train(config(12_288, 16_384));
+    // The two runs are independent: one thread each, so the test takes one run's time.
+    let (cloned, fresh) = std::thread::scope(|s| {
+        let cloned = s.spawn(|| train(config(12_288, 16_384)));
+        let fresh = s.spawn(|| train(config(0, 16_384)));
+        (cloned.join().unwrap(), fresh.join().unwrap())
+    });
     let ppo: Vec<_> = cloned
         .iter()
         .filter(|m| m.phase == "ppo")
         .cloned()
         .collect();
     assert_eq!(ppo.len(), 16, "4,096 PPO steps");
-    let fresh = train(config(0, 16_384));
     let (after, before) = (successes(&ppo[8..]), successes(&fresh[fresh.len() - 8..]));
     eprintln!("success over the last 8 updates: PPO alone {before:.3}, cloned then PPO {after:.3}");
     assert!(

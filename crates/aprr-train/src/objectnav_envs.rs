@@ -14,7 +14,7 @@ use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::MapFile;
 use aprr_map::{Channel, MapConfig, SemanticMap};
 use aprr_perception::{Detections, Vocabulary};
-use aprr_policy::{MapFields, NetConfig, ObsBatch, StepHistory, encode};
+use aprr_policy::{MapFields, NetConfig, ObsBatch, ObsSlot, StepHistory, encode};
 use aprr_sim::{Env, Episode, HomeLibrary, SimConfig, train_episode, train_episode_prepared};
 use aprr_sim_perception::{
     PerceptionConfig, SimDetectorConfig, SimFrame, SimPerception, make_perception,
@@ -104,6 +104,11 @@ pub struct ObjectNavEnvs {
     seed: u64,
     next_episode: u64,
     slots: Vec<Slot>,
+    /// The observations after the last step, encoded in that step's parallel pass (one pass per
+    /// step instead of a second one in `observe`), for the network config `observe` last got.
+    next_obs: Option<(NetConfig, ObsBatch)>,
+    /// `next_obs` holds every environment's current observation.
+    next_ready: bool,
 }
 
 impl ObjectNavEnvs {
@@ -169,6 +174,8 @@ impl ObjectNavEnvs {
             seed,
             next_episode: n as u64,
             slots,
+            next_obs: None,
+            next_ready: false,
         })
     }
 
@@ -321,6 +328,27 @@ impl Slot {
         })
     }
 
+    /// Encodes the current observation into `slot`.
+    fn encode_into(&mut self, config: &NetConfig, slot: ObsSlot<'_>) {
+        let t = Instant::now();
+        let observation = self.env.observation().expect("a running episode");
+        let percept = Percept {
+            observation,
+            detections: &self.detections,
+        };
+        let (map, fields) = (self.map.as_ref(), &mut self.fields);
+        encode(
+            config,
+            &percept,
+            &self.vocabulary,
+            self.history,
+            map,
+            fields,
+            slot,
+        );
+        self.perception_s += t.elapsed().as_secs_f64();
+    }
+
     /// Replays `actions` from the start of episode `k` (resuming a run).
     fn replay(
         &mut self,
@@ -353,57 +381,79 @@ impl VecEnv for ObjectNavEnvs {
     }
 
     fn observe(&mut self, config: &NetConfig, obs: &mut ObsBatch) -> TrainResult<()> {
+        if let Some((c, next)) = &self.next_obs
+            && self.next_ready
+            && c == config
+        {
+            // Encoded by the last step from the state it left, which nothing has changed since.
+            obs.clone_from(next);
+            return Ok(());
+        }
         let slots = obs.slots_mut(config);
-        self.slots.par_iter_mut().zip(slots).for_each(|(s, slot)| {
-            let t = Instant::now();
-            let observation = s.env.observation().expect("a running episode");
-            let percept = Percept {
-                observation,
-                detections: &s.detections,
-            };
-            encode(
-                config,
-                &percept,
-                &s.vocabulary,
-                s.history,
-                s.map.as_ref(),
-                &mut s.fields,
-                slot,
-            );
-            s.perception_s += t.elapsed().as_secs_f64();
-        });
+        self.slots
+            .par_iter_mut()
+            .zip(slots)
+            .for_each(|(s, slot)| s.encode_into(config, slot));
+        if self.next_obs.as_ref().is_none_or(|(c, _)| c != config) {
+            self.next_obs = Some((config.clone(), ObsBatch::zeros(config, self.slots.len())));
+        }
         Ok(())
     }
 
     fn step(&mut self, actions: &[Action], out: &mut [StepInfo]) -> TrainResult<()> {
         let (task, explore) = (self.task.clone(), self.explore.clone());
-        let infos: Vec<TrainResult<StepInfo>> = self
+        self.next_ready = false;
+        let mut next = self.next_obs.take();
+        let (config, views): (Option<&NetConfig>, Vec<Option<ObsSlot<'_>>>) = match &mut next {
+            Some((c, batch)) => (
+                Some(&*c),
+                batch.slots_mut(c).into_iter().map(Some).collect(),
+            ),
+            None => (None, (0..self.slots.len()).map(|_| None).collect()),
+        };
+        // Each environment steps and, unless its episode ended, encodes its next observation.
+        let stepped: Vec<TrainResult<(StepInfo, Option<ObsSlot<'_>>)>> = self
             .slots
             .par_iter_mut()
             .zip(actions)
-            .map(|(s, &a)| s.act(a, &task, &explore))
+            .zip(views)
+            .map(|((s, &a), view)| {
+                let info = s.act(a, &task, &explore)?;
+                match (view, config) {
+                    (Some(view), Some(c)) if !info.done => {
+                        s.encode_into(c, view);
+                        Ok((info, None))
+                    }
+                    (view, _) => Ok((info, view)),
+                }
+            })
             .collect();
         let mut restarts = Vec::new();
-        for (i, (info, o)) in infos.into_iter().zip(out.iter_mut()).enumerate() {
-            *o = info?;
+        for (i, (r, o)) in stepped.into_iter().zip(out.iter_mut()).enumerate() {
+            let (info, view) = r?;
+            *o = info;
             if o.done {
-                restarts.push((i, self.take_episode()));
+                restarts.push((i, self.take_episode(), view));
             }
         }
         let (library, seed) = (self.library.clone(), self.seed);
-        let mut starting: Vec<(&mut Slot, u64)> = Vec::with_capacity(restarts.len());
-        let mut it = restarts.iter().peekable();
+        let mut starting = Vec::with_capacity(restarts.len());
+        let mut it = restarts.into_iter().peekable();
         for (i, s) in self.slots.iter_mut().enumerate() {
-            if let Some(&&(j, k)) = it.peek()
-                && j == i
-            {
-                starting.push((s, k));
-                it.next();
+            if let Some((_, k, view)) = it.next_if(|r| r.0 == i) {
+                starting.push((s, k, view));
             }
         }
-        starting
-            .into_par_iter()
-            .try_for_each(|(s, k)| s.start(&library, seed, k))
+        starting.into_par_iter().try_for_each(|(s, k, view)| {
+            s.start(&library, seed, k)?;
+            if let (Some(view), Some(c)) = (view, config) {
+                s.encode_into(c, view);
+            }
+            Ok::<(), TrainError>(())
+        })?;
+        self.next_ready = next.is_some();
+        self.next_obs = next;
+        Ok(())
     }
 
     fn snapshot(&self) -> serde_json::Value {
@@ -416,6 +466,7 @@ impl VecEnv for ObjectNavEnvs {
 
     fn restore(&mut self, snapshot: &serde_json::Value) -> TrainResult<()> {
         let keys = ("next_episode", "episode");
+        self.next_ready = false;
         let (next, plans) = read_snapshot(snapshot, "objectnav", keys, self.slots.len())?;
         let (library, seed, task) = (self.library.clone(), self.seed, self.task.clone());
         let explore = self.explore.clone();

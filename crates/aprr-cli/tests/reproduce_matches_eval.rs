@@ -74,34 +74,27 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         "--perception",
         "sim-detector",
     ];
-    // The three evaluations are independent processes: one thread each.
-    std::thread::scope(|s| {
-        s.spawn(|| assert_row_equals_eval(&out, "runs/uniteam-det", "eval", &uniteam));
-        s.spawn(|| {
-            assert_row_equals_eval(
-                &out,
-                "runs/rule-greedy-lm-det",
-                "eval-greedy",
-                &[
-                    "--agent",
-                    "rule",
-                    "--last-mile",
-                    "greedy-confidence",
-                    "--perception",
-                    "sim-detector",
-                ],
-            )
-        });
-        // APRR's row samples from A_final with the shipped weights: what `--agent aprr` does.
-        s.spawn(|| {
-            assert_row_equals_eval(
-                &out,
-                "runs/aprr-explore-gt",
-                "eval-aprr",
-                &["--agent", "aprr"],
-            )
-        });
-    });
+    assert_row_equals_eval(&out, "runs/uniteam-det", "eval", &uniteam);
+    assert_row_equals_eval(
+        &out,
+        "runs/rule-greedy-lm-det",
+        "eval-greedy",
+        &[
+            "--agent",
+            "rule",
+            "--last-mile",
+            "greedy-confidence",
+            "--perception",
+            "sim-detector",
+        ],
+    );
+    // APRR's row samples from A_final with the shipped weights: what `--agent aprr` does.
+    assert_row_equals_eval(
+        &out,
+        "runs/aprr-explore-gt",
+        "eval-aprr",
+        &["--agent", "aprr"],
+    );
     let tables = std::fs::read_to_string(out.join("tables.md")).unwrap();
     assert!(
         tables.contains("| APRR exploration (Rule*'s approach) (ours) | sim-det | "),

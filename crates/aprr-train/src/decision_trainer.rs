@@ -14,6 +14,7 @@
 use crate::error::{TrainError, TrainResult};
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
+use crate::lambda_prior::{lambda_prior_kl, sigmoid_of};
 use crate::objectnav_envs::ObjectNavEnvs;
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
 use crate::rollout::{explained_variance, gather};
@@ -70,23 +71,25 @@ pub(crate) struct MixtureBatch<'a> {
     pub(crate) targets: LossTargets<'a>,
 }
 
-/// PPO's loss of the mixture (Eq. 5) the Decision Net gives on `batch`, and its values: the
-/// log-probabilities are `log(lambda A_rl + (1 - lambda) A_rule)`, so the gradient reaches lambda,
-/// and A_rl too when it is given as a tensor of the Category Net (`a_rl`; `None`: the batch's).
+/// PPO's loss of the mixture (Eq. 5) the Decision Net gives on `batch`, its values and lambda's
+/// logits: the log-probabilities are `log(lambda A_rl + (1 - lambda) A_rule)`, so the gradient
+/// reaches lambda, and A_rl too when it is given as a tensor of the Category Net (`a_rl`;
+/// `None`: the batch's).
 pub(crate) fn mixture_ppo_loss(
     decision: &DecisionNet,
     batch: &MixtureBatch<'_>,
     a_rl: Option<Tensor<2>>,
     c: &LossCoefficients,
     device: &Device,
-) -> (crate::ppo_loss::PpoLoss, Tensor<1>) {
+) -> (crate::ppo_loss::PpoLoss, Tensor<1>, Tensor<1>) {
     let b = batch.targets.actions.len();
     let out = decision.forward(batch.inputs, batch.width, device);
     let a_rl = a_rl.unwrap_or_else(|| float_tensor(batch.a_rl, [b, 4], device));
     let a_rule = float_tensor(batch.a_rule, [b, 4], device);
-    let logp_all = mixture_log_probs(sigmoid(out.lambda_logits), a_rl, a_rule);
+    let logits = out.lambda_logits;
+    let logp_all = mixture_log_probs(sigmoid(logits.clone()), a_rl, a_rule);
     let loss = ppo_loss_of_log_probs(logp_all, out.values.clone(), &batch.targets, c);
-    (loss, out.values)
+    (loss, out.values, logits)
 }
 
 /// Rows `index` of `v`, a row-major array of rows of `k` values.
@@ -424,10 +427,14 @@ impl DecisionTrainer {
         };
         let warmup = self.updates < self.config.aprr.critic_warmup_updates;
         let a_rl = self.category_distribution(index);
-        let (loss, values) = mixture_ppo_loss(&self.decision, &batch, a_rl, c, &dev);
+        let (loss, values, logits) = mixture_ppo_loss(&self.decision, &batch, a_rl, c, &dev);
+        let prior = self.config.aprr.lambda_prior_coef;
         let total = if warmup {
             // The critic's warm-up: its value loss alone, lambda untouched.
             crate::ppo_loss::value_regression(values, &ret) * c.value
+        } else if prior > 0.0 {
+            let lambda0 = sigmoid_of(self.config.decision.lambda_bias);
+            loss.total + lambda_prior_kl(logits, lambda0) * prior
         } else {
             loss.total
         };
@@ -547,50 +554,58 @@ mod tests {
     use aprr_policy::{DecisionConfig, decision_input};
     use rand::Rng;
 
-    /// The recipe on a small task: two kinds of state; in one the policy's A_rl is right and the
-    /// rules' A_rule wrong, in the other the reverse (reward 1 for the right action). Starting
-    /// near the rules (lambda 0.12), PPO on the mixture raises lambda where the policy is right
-    /// and lowers it where the rules are, and the mixture's success rises.
-    #[test]
-    fn ppo_on_the_mixture_learns_where_to_trust_the_policy() {
-        let config = DecisionConfig {
+    const RIGHT: [f32; 4] = [0.0, 0.9, 0.05, 0.05]; // MOVE_FORWARD, the right action in both kinds
+    const WRONG: [f32; 4] = [0.0, 0.05, 0.05, 0.9];
+    /// The small task's two kinds of state: (input, A_rl, A_rule). In the first the policy is
+    /// right and the rules wrong, in the second the reverse.
+    const KINDS: [(f32, [f32; 4], [f32; 4]); 2] = [(1.0, RIGHT, WRONG), (-1.0, WRONG, RIGHT)];
+
+    fn small_config() -> DecisionConfig {
+        DecisionConfig {
             hidden: 16,
             map_stats: false,
             ..DecisionConfig::default()
-        };
+        }
+    }
+
+    fn lambda_of(net: &DecisionNet, x: f32, a_rl: &[f32; 4], a_rule: &[f32; 4]) -> f32 {
+        let mut input = Vec::new();
+        decision_input(&[x], a_rl, a_rule, &[], 0.0, &mut input);
+        let width = small_config().input_len(1);
+        let out = net.valid().forward(&input, width, &Device::flex());
+        to_vec(sigmoid(out.lambda_logits))[0]
+    }
+
+    /// The mixture's chance of the right action, averaged over the two kinds.
+    fn success(net: &DecisionNet) -> f32 {
+        KINDS
+            .iter()
+            .map(|(x, a, b)| mix(lambda_of(net, *x, a, b), a, b)[1])
+            .sum::<f32>()
+            / 2.0
+    }
+
+    /// 60 updates of PPO on the mixture (2 epochs of 64 samples, lr 1e-2) from lambda 0.12,
+    /// `reward(action, rng)` per sample, `prior` the weight of the pull towards lambda0.
+    fn train_small(prior: f32, reward: impl Fn(usize, &mut ChaCha8Rng) -> f32) -> DecisionNet {
+        let config = small_config();
         let device = Device::flex().autodiff();
         let mut net = DecisionNet::seeded(&config, 1, &device, 7);
         let mut optimizer = AdamConfig::new().init();
         let width = config.input_len(1);
-        let right = [0.0, 0.9, 0.05, 0.05]; // MOVE_FORWARD, the right action in both kinds
-        let wrong = [0.0, 0.05, 0.05, 0.9];
-        let kinds = [(1.0f32, right, wrong), (-1.0f32, wrong, right)];
         let c = LossCoefficients {
             clip: 0.2,
             value: 0.5,
             entropy: 0.0,
             clip_value: false,
         };
+        let lambda0 = sigmoid_of(config.lambda_bias);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let lambda_of = |net: &DecisionNet, x: f32, a_rl: &[f32; 4], a_rule: &[f32; 4]| {
-            let mut input = Vec::new();
-            decision_input(&[x], a_rl, a_rule, &[], 0.0, &mut input);
-            let out = net.valid().forward(&input, width, &Device::flex());
-            to_vec(sigmoid(out.lambda_logits))[0]
-        };
-        let success = |net: &DecisionNet| {
-            kinds
-                .iter()
-                .map(|(x, a, b)| mix(lambda_of(net, *x, a, b), a, b)[1])
-                .sum::<f32>()
-                / 2.0
-        };
-        let before = success(&net);
         for _ in 0..60 {
             let (mut inputs, mut a_rl, mut a_rule) = (Vec::new(), Vec::new(), Vec::new());
             let (mut actions, mut logp, mut rewards) = (Vec::new(), Vec::new(), Vec::new());
             for k in 0..64 {
-                let (x, a, b) = kinds[k % 2];
+                let (x, a, b) = KINDS[k % 2];
                 let p = mix(lambda_of(&net, x, &a, &b), &a, &b);
                 let action = aprr_policy::sample_index(&p, rng.random::<f32>());
                 decision_input(&[x], &a, &b, &[], 0.0, &mut inputs);
@@ -598,7 +613,7 @@ mod tests {
                 a_rule.extend_from_slice(&b);
                 actions.push(action as i64);
                 logp.push(p[action].max(MIN_PROB).ln());
-                rewards.push(if action == 1 { 1.0 } else { 0.0 });
+                rewards.push(reward(action, &mut rng));
             }
             let values = to_vec(net.valid().forward(&inputs, width, &Device::flex()).values);
             let mut adv: Vec<f32> = rewards.iter().zip(&values).map(|(r, v)| r - v).collect();
@@ -617,13 +632,24 @@ mod tests {
                         returns: &rewards,
                     },
                 };
-                let (loss, _) = mixture_ppo_loss(&net, &batch, None, &c, &device);
-                let grads = GradientsParams::from_grads(loss.total.backward(), &net);
+                let (loss, _, logits) = mixture_ppo_loss(&net, &batch, None, &c, &device);
+                let total = loss.total + lambda_prior_kl(logits, lambda0) * prior;
+                let grads = GradientsParams::from_grads(total.backward(), &net);
                 net = optimizer.step(1e-2, net, grads);
             }
         }
-        let trust_policy = lambda_of(&net, 1.0, &right, &wrong);
-        let trust_rules = lambda_of(&net, -1.0, &wrong, &right);
+        net
+    }
+
+    /// Reward 1 for the right action: starting near the rules (lambda 0.12), PPO on the
+    /// mixture raises lambda where the policy is right and lowers it where the rules are, and
+    /// the mixture's success rises.
+    #[test]
+    fn ppo_on_the_mixture_learns_where_to_trust_the_policy() {
+        let before = success(&DecisionNet::seeded(&small_config(), 1, &Device::flex(), 7));
+        let net = train_small(0.0, |action, _| f32::from(u8::from(action == 1)));
+        let trust_policy = lambda_of(&net, 1.0, &RIGHT, &WRONG);
+        let trust_rules = lambda_of(&net, -1.0, &WRONG, &RIGHT);
         assert!(
             trust_policy > 0.6,
             "lambda where the policy is right: {trust_policy}"
@@ -634,5 +660,20 @@ mod tests {
         );
         let after = success(&net);
         assert!(after > before + 0.2, "success {before} -> {after}");
+    }
+
+    /// With the pull towards lambda0 (`aprr.lambda_prior_coef`) a real signal still moves
+    /// lambda (the policy is trusted where it is right), while rewards that do not depend on the
+    /// action leave lambda near 0.12 in both kinds of state.
+    #[test]
+    fn the_prior_keeps_lambda_near_its_start_unless_the_advantages_pay() {
+        let net = train_small(0.1, |action, _| f32::from(u8::from(action == 1)));
+        let trust_policy = lambda_of(&net, 1.0, &RIGHT, &WRONG);
+        assert!(trust_policy > 0.5, "lambda where the policy is right: {trust_policy}");
+        let noise = train_small(0.1, |_, rng| rng.random::<f32>());
+        for (x, a, b) in KINDS {
+            let l = lambda_of(&noise, x, &a, &b);
+            assert!((0.05..0.25).contains(&l), "lambda on noise, kind {x}: {l}");
+        }
     }
 }

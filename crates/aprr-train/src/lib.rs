@@ -16,6 +16,7 @@ mod grad_clip;
 mod imitation;
 mod label_source;
 mod lambda_plot;
+mod lambda_prior;
 mod last_mile_envs;
 mod last_mile_reward;
 mod last_mile_task;

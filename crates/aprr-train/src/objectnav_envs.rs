@@ -404,27 +404,29 @@ impl VecEnv for ObjectNavEnvs {
         let (task, explore) = (self.task.clone(), self.explore.clone());
         self.next_ready = false;
         let mut next = self.next_obs.take();
-        let (config, views): (Option<&NetConfig>, Vec<Option<ObsSlot<'_>>>) = match &mut next {
-            Some((c, batch)) => (
-                Some(&*c),
-                batch.slots_mut(c).into_iter().map(Some).collect(),
-            ),
-            None => (None, (0..self.slots.len()).map(|_| None).collect()),
+        // Each environment's view of the next observation, with the config to encode it by.
+        let views: Vec<Option<(&NetConfig, ObsSlot<'_>)>> = match &mut next {
+            Some((c, batch)) => {
+                let c = &*c;
+                batch.slots_mut(c).into_iter().map(|v| Some((c, v))).collect()
+            }
+            None => (0..self.slots.len()).map(|_| None).collect(),
         };
         // Each environment steps and, unless its episode ended, encodes its next observation.
-        let stepped: Vec<TrainResult<(StepInfo, Option<ObsSlot<'_>>)>> = self
+        type Stepped<'a> = (StepInfo, Option<(&'a NetConfig, ObsSlot<'a>)>);
+        let stepped: Vec<TrainResult<Stepped<'_>>> = self
             .slots
             .par_iter_mut()
             .zip(actions)
             .zip(views)
             .map(|((s, &a), view)| {
                 let info = s.act(a, &task, &explore)?;
-                match (view, config) {
-                    (Some(view), Some(c)) if !info.done => {
+                match view {
+                    Some((c, view)) if !info.done => {
                         s.encode_into(c, view);
                         Ok((info, None))
                     }
-                    (view, _) => Ok((info, view)),
+                    view => Ok((info, view)),
                 }
             })
             .collect();
@@ -446,7 +448,7 @@ impl VecEnv for ObjectNavEnvs {
         }
         starting.into_par_iter().try_for_each(|(s, k, view)| {
             s.start(&library, seed, k)?;
-            if let (Some(view), Some(c)) = (view, config) {
+            if let Some((c, view)) = view {
                 s.encode_into(c, view);
             }
             Ok::<(), TrainError>(())

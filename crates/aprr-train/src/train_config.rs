@@ -71,6 +71,10 @@ pub struct AprrStageConfig {
     /// Updates at the start that train the Decision Net's critic alone, lambda frozen (the
     /// critic learns the warm-started mixture's values before its advantages steer lambda).
     pub critic_warmup_updates: u64,
+    /// Weight of the pull of lambda towards its initial value, sigmoid(`decision.lambda_bias`):
+    /// the per-sample KL from Bernoulli(lambda0) to Bernoulli(lambda) added to PPO's loss
+    /// (ours, `lambda_prior.rs`; 0 = off, PPO alone, the paper's and the shipped run's).
+    pub lambda_prior_coef: f32,
 }
 
 /// Adam and the passes over each rollout, for every phase.
@@ -226,6 +230,7 @@ impl Default for AprrStageConfig {
             finetune_explorer: false,
             explorer_lr: 1e-4,
             critic_warmup_updates: 5,
+            lambda_prior_coef: 0.0,
         }
     }
 }
@@ -463,6 +468,8 @@ impl TrainConfig {
         }
         aprr_config::check_f32("aprr.explorer_lr", self.aprr.explorer_lr, 0.0, 1.0)
             .map_err(range)?;
+        let coef = self.aprr.lambda_prior_coef;
+        aprr_config::check_f32("aprr.lambda_prior_coef", coef, 0.0, 100.0).map_err(range)?;
         Ok(())
     }
 

@@ -669,7 +669,10 @@ mod tests {
     fn the_prior_keeps_lambda_near_its_start_unless_the_advantages_pay() {
         let net = train_small(0.1, |action, _| f32::from(u8::from(action == 1)));
         let trust_policy = lambda_of(&net, 1.0, &RIGHT, &WRONG);
-        assert!(trust_policy > 0.5, "lambda where the policy is right: {trust_policy}");
+        assert!(
+            trust_policy > 0.5,
+            "lambda where the policy is right: {trust_policy}"
+        );
         let noise = train_small(0.1, |_, rng| rng.random::<f32>());
         for (x, a, b) in KINDS {
             let l = lambda_of(&noise, x, &a, &b);

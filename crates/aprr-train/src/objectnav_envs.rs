@@ -408,7 +408,11 @@ impl VecEnv for ObjectNavEnvs {
         let views: Vec<Option<(&NetConfig, ObsSlot<'_>)>> = match &mut next {
             Some((c, batch)) => {
                 let c = &*c;
-                batch.slots_mut(c).into_iter().map(|v| Some((c, v))).collect()
+                batch
+                    .slots_mut(c)
+                    .into_iter()
+                    .map(|v| Some((c, v)))
+                    .collect()
             }
             None => (0..self.slots.len()).map(|_| None).collect(),
         };

@@ -14,6 +14,7 @@
 use crate::error::{TrainError, TrainResult};
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
+use crate::lambda_gradient::{GRADIENT_BLOCK_STEPS, LambdaSamples, lambda_gradient};
 use crate::lambda_prior::{lambda_prior_kl, sigmoid_of};
 use crate::objectnav_envs::ObjectNavEnvs;
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
@@ -250,6 +251,7 @@ impl DecisionTrainer {
             .into(),
             ..UpdateMetrics::default()
         };
+        self.measure_lambda_gradient(&advantages, &mut m);
         self.learn(&advantages, &returns, &mut m);
         check_finite(&m, self.updates + 1)?;
         if self.explorer_optimizer.is_some() {
@@ -354,6 +356,25 @@ impl DecisionTrainer {
         let out = self.policy.step(&self.obs, &mut state, &self.keep)?;
         let parts = self.step_parts(&out, &state)?;
         Ok(self.decide(net, &parts.inputs).1)
+    }
+
+    /// The signal in PPO's gradient on lambda's mean, on the advantages as PPO will see them.
+    fn measure_lambda_gradient(&self, advantages: &[f32], m: &mut UpdateMetrics) {
+        let mut adv = advantages.to_vec();
+        if self.config.ppo.normalize_advantages {
+            normalize_advantages(&mut adv);
+        }
+        let r = &self.roll;
+        let samples = LambdaSamples {
+            advantages: &adv,
+            actions: &r.actions,
+            a_rl: &r.a_rl,
+            a_rule: &r.a_rule,
+            lambdas: &r.lambdas,
+            envs: self.config.num_envs,
+        };
+        let g = lambda_gradient(&samples, GRADIENT_BLOCK_STEPS);
+        (m.lambda_grad, m.lambda_grad_z, m.lambda_active) = (g.mean, g.z, g.active);
     }
 
     /// Stores one step's rewards and episode ends.

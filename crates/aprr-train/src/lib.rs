@@ -15,6 +15,7 @@ mod gae;
 mod grad_clip;
 mod imitation;
 mod label_source;
+mod lambda_gradient;
 mod lambda_plot;
 mod lambda_prior;
 mod last_mile_envs;

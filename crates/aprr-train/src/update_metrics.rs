@@ -80,6 +80,19 @@ pub struct UpdateMetrics {
     /// APRR stage 2: share of the rollout's steps whose action differs from Rule*'s choice.
     #[serde(default)]
     pub overrule_share: f32,
+    /// APRR stage 2: the mean per sample of PPO's surrogate gradient with respect to a shift of
+    /// lambda's logit shared by every sample, at the rollout's policy (`lambda_gradient.rs`;
+    /// positive: the advantages pay for a larger lambda).
+    #[serde(default)]
+    pub lambda_grad: f32,
+    /// APRR stage 2: `lambda_grad` over its standard error over blocks of 32 steps of one
+    /// environment (|z| below about 2: the rollout cannot tell the direction from noise).
+    #[serde(default)]
+    pub lambda_grad_z: f32,
+    /// APRR stage 2: share of the rollout's steps where A_rl and A_rule give the executed action
+    /// probabilities more than 0.05 apart (the only steps where lambda's gradient is not 0).
+    #[serde(default)]
+    pub lambda_active: f32,
 }
 
 /// A float of `metrics.jsonl`, where serde_json writes NaN as `null`.

@@ -71,7 +71,7 @@ fn options(out: &Path, resume: bool) -> RunOptions {
 }
 
 /// The learning statistics of each update (timings aside).
-fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 6]> {
+fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 7]> {
     m.iter()
         .map(|m| {
             [
@@ -81,6 +81,7 @@ fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 6]> {
                 m.lambda_mean,
                 m.lambda_std,
                 m.mean_return,
+                m.lambda_grad,
             ]
         })
         .collect()
@@ -108,6 +109,11 @@ fn stage_two_resumes_exactly_and_writes_both_networks() {
         all.iter()
             .all(|m| m.lambda_mean > 0.0 && m.lambda_mean < 1.0)
     );
+    // A_rl and A_rule disagree somewhere, so lambda's gradient is measured there.
+    assert!(all.iter().all(|m| m.lambda_active > 0.0
+        && m.lambda_active <= 1.0
+        && m.lambda_grad.is_finite()
+        && m.lambda_grad_z.is_finite()));
 
     let parts = d.join("parts");
     let first = TrainConfig {

@@ -42,11 +42,12 @@ pub(crate) fn lambda_gradient(s: &LambdaSamples<'_>, block: usize) -> LambdaGrad
     if n == 0 || s.envs == 0 {
         return LambdaGradient::default();
     }
-    let (mut sums, mut sizes) = (Vec::<f64>::new(), Vec::<f64>::new());
-    let (mut total, mut active) = (0.0f64, 0usize);
     let blocks_per_env = (n / s.envs).div_ceil(block.max(1));
-    sums.resize(s.envs * blocks_per_env, 0.0);
-    sizes.resize(s.envs * blocks_per_env, 0.0);
+    let (mut sums, mut sizes) = (
+        vec![0.0f64; s.envs * blocks_per_env],
+        vec![0.0f64; s.envs * blocks_per_env],
+    );
+    let (mut total, mut active) = (0.0f64, 0usize);
     for i in 0..n {
         let a = s.actions[i] as usize;
         let (p_rl, p_rule, l) = (s.a_rl[4 * i + a], s.a_rule[4 * i + a], s.lambdas[i]);

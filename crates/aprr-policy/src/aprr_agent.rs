@@ -9,6 +9,7 @@ use crate::aprr_checkpoint::{APRR_FORMAT, AprrNet, load_aprr_checkpoint};
 use crate::checkpoint::checkpoint_format;
 use crate::decision_net::{DecisionConfig, DecisionNet, append_decision_input};
 use crate::error::{PolicyError, PolicyResult};
+use crate::held_driver::HeldDriver;
 use crate::mixture::{gated_distribution, mix, rule_distribution};
 use crate::net_config::ACTIONS;
 use crate::policy::Policy;
@@ -94,6 +95,8 @@ pub struct AprrAgent {
     lambda: LambdaMode,
     selection: ActionSelection,
     rng: ChaCha8Rng,
+    /// Who drives the current stretch (a held driver only).
+    driver: HeldDriver,
     steps: u32,
     stats: Vec<f32>,
     inputs: Vec<f32>,
@@ -153,6 +156,7 @@ impl AprrAgent {
             lambda,
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
+            driver: HeldDriver::default(),
             steps: 0,
             stats: Vec::new(),
             inputs: Vec::new(),
@@ -187,6 +191,31 @@ impl AprrAgent {
         append_decision_input(&d.config, &h, a_rl, a_rule, map, steps, stats, inputs);
         let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
         crate::to_vec(sigmoid(out.lambda_logits))[0]
+    }
+}
+
+impl AprrAgent {
+    /// Steps one draw of the driver holds: the checkpoint's `decision.hold_steps` when sampling
+    /// (1 without a Decision Net, or with the argmax, which takes A_final's).
+    fn hold_steps(&self) -> u32 {
+        match (&self.decision, self.selection) {
+            (Some(d), ActionSelection::Sample) => d.config.hold_steps,
+            _ => 1,
+        }
+    }
+
+    /// The action under `lambda`: chosen from A_final (Eq. 5), or with a held driver sampled
+    /// from the driver's distribution, drawn anew at every `hold_steps`-th step, as stage 2
+    /// trained it ([`HeldDriver`]).
+    fn sample(&mut self, lambda: f32, a_rl: &[f32; ACTIONS], a_rule: &[f32; ACTIONS]) -> Action {
+        let hold = self.hold_steps();
+        if hold <= 1 {
+            return choose(&mix(lambda, a_rl, a_rule), self.selection, &mut self.rng);
+        }
+        let step = self.steps as usize;
+        self.driver.step(hold, step, lambda, &mut self.rng);
+        let p = self.driver.distribution(a_rl, a_rule);
+        choose(p, ActionSelection::Sample, &mut self.rng)
     }
 }
 
@@ -231,7 +260,7 @@ impl Agent for AprrAgent {
             .unwrap_or([0.25; ACTIONS]);
         let a_rl = gated_distribution(&actor, self.explorer.stop_head_probability());
         let lambda = self.lambda(&a_rl, &a_rule);
-        let action = choose(&mix(lambda, &a_rl, &a_rule), self.selection, &mut self.rng);
+        let action = self.sample(lambda, &a_rl, &a_rule);
         self.rule.executed(action);
         self.explorer.executed(action);
         self.trace.lambdas.push(lambda);

@@ -33,6 +33,20 @@ pub struct DecisionConfig {
     /// choice): how sharp the Rule Model is when sampled (0.8: 0.95 on its choice). Rule*'s
     /// choice stays the argmax whatever w.
     pub rule_one_hot: f32,
+    /// Steps one draw of who drives holds (ours, an experiment; 1 = Eq. 5 at every step, the
+    /// paper's). With K > 1, at every K-th step of an episode a draw with probability lambda
+    /// makes the Category Net the driver for the next K steps, else the Rule Model, and each
+    /// step's action is sampled from the driver's distribution alone: in marginal a step's
+    /// action still follows A_final at the draw's lambda, but each of the Decision Net's choices
+    /// moves the return over K steps. Stage 2's PPO then learns on the draws (log lambda or
+    /// log (1 - lambda)); the agent holds the driver the same way when it samples. Left out of a
+    /// checkpoint's metadata at 1, so those files are what they were before the option.
+    #[serde(skip_serializing_if = "is_one")]
+    pub hold_steps: u32,
+}
+
+fn is_one(k: &u32) -> bool {
+    *k == 1
 }
 
 impl Default for DecisionConfig {
@@ -44,6 +58,7 @@ impl Default for DecisionConfig {
             windows: vec![21, 61, 161],
             progress_steps: 800,
             rule_one_hot: 0.8,
+            hold_steps: 1,
         }
     }
 }
@@ -82,6 +97,12 @@ impl DecisionConfig {
             return Err(format!(
                 "decision.rule_one_hot = {} is out of range, expected 0..=1",
                 self.rule_one_hot
+            ));
+        }
+        if !(1..=800).contains(&self.hold_steps) {
+            return Err(format!(
+                "decision.hold_steps = {} is out of range, expected 1..=800",
+                self.hold_steps
             ));
         }
         if self.progress_steps == 0 {

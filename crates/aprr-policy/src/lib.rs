@@ -11,6 +11,7 @@ mod aprr_checkpoint;
 mod checkpoint;
 mod decision_net;
 mod error;
+mod held_driver;
 mod map_fields;
 mod mixture;
 mod net_config;
@@ -36,6 +37,7 @@ pub use decision_net::{
     DecisionConfig, DecisionNet, DecisionOutput, append_decision_input, decision_input,
 };
 pub use error::{PolicyError, PolicyResult};
+pub use held_driver::HeldDriver;
 pub use map_fields::{FIELD_CHANNELS, FIELD_INPUTS, FIELD_SCALE_M, MapFields, encode_fields};
 pub use mixture::{
     MIN_PROB, gated_distribution, gated_distribution_tensor, mix, mixture_log_probs,

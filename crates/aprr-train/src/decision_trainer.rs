@@ -14,7 +14,10 @@
 use crate::error::{TrainError, TrainResult};
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
-use crate::lambda_gradient::{GRADIENT_BLOCK_STEPS, LambdaSamples, lambda_gradient};
+use crate::held_driver_loss::{RL_DRAWN, RULE_DRAWN, draw_log_prob, held_driver_ppo_loss};
+use crate::lambda_gradient::{
+    GRADIENT_BLOCK_STEPS, LambdaSamples, draw_score, lambda_gradient, mixture_score,
+};
 use crate::lambda_prior::{lambda_prior_kl, sigmoid_of};
 use crate::objectnav_envs::ObjectNavEnvs;
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
@@ -27,9 +30,10 @@ use aprr_policy::burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use aprr_policy::burn::prelude::*;
 use aprr_policy::burn::tensor::activation::sigmoid;
 use aprr_policy::{
-    ActionSelection, ActorCritic, CheckpointMeta, DecisionNet, MIN_PROB, ObsBatch, Policy,
-    PolicyState, PolicyStep, append_decision_input, choose, float_tensor, gated_distribution,
-    gated_distribution_tensor, load_checkpoint, mix, mixture_log_probs, rule_distribution, to_vec,
+    ActionSelection, ActorCritic, CheckpointMeta, DecisionNet, HeldDriver, MIN_PROB, ObsBatch,
+    Policy, PolicyState, PolicyStep, append_decision_input, choose, float_tensor,
+    gated_distribution, gated_distribution_tensor, load_checkpoint, mix, mixture_log_probs,
+    rule_distribution, to_vec,
 };
 use aprr_types::Action;
 use rand::SeedableRng;
@@ -48,7 +52,14 @@ pub(crate) struct DecisionRollout {
     /// A_rule `[T * N * 4]`.
     pub(crate) a_rule: Vec<f32>,
     pub(crate) actions: Vec<i64>,
+    /// PPO's log-probability of each sample's choice: `log A_final(a)`, or with a held driver
+    /// the draw's (0 between draws).
     pub(crate) logp: Vec<f32>,
+    /// With a held driver (`decision.hold_steps` > 1): per sample whether it is a draw
+    /// (empty otherwise).
+    pub(crate) draws: Vec<bool>,
+    /// With a held driver: per sample its driver, `RL_DRAWN` or `RULE_DRAWN` (empty otherwise).
+    pub(crate) drivers: Vec<i64>,
     pub(crate) values: Vec<f32>,
     pub(crate) rewards: Vec<f32>,
     pub(crate) dones: Vec<f32>,
@@ -128,6 +139,8 @@ pub struct DecisionTrainer {
     /// then lives on the autodiff device).
     pub(crate) explorer_optimizer: Option<ModuleOptimizer>,
     pub(crate) rng: ChaCha8Rng,
+    /// With a held driver: per environment who drives its current stretch.
+    pub(crate) drivers: Vec<HeldDriver>,
     pub(crate) updates: u64,
     pub(crate) env_steps: u64,
     pub(crate) episodes: u64,
@@ -180,6 +193,7 @@ impl DecisionTrainer {
             optimizer: adam(),
             explorer_optimizer: finetune.then(adam),
             rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7070_0000),
+            drivers: vec![HeldDriver::default(); n],
             obs: ObsBatch::zeros(&config.net, n),
             infos: vec![StepInfo::default(); n],
             roll: DecisionRollout::default(),
@@ -283,11 +297,11 @@ impl DecisionTrainer {
             let (lambdas, values) = self.decide(net, &parts.inputs);
             inference_s += t_inf.elapsed().as_secs_f64();
             for (i, a) in actions.iter_mut().enumerate() {
-                let p = mix(lambdas[i], &parts.a_rl[i], &parts.a_rule[i]);
-                *a = choose(&p, ActionSelection::Sample, &mut self.rng);
+                let logp;
+                (*a, logp) = self.sample_action(i, lambdas[i], &parts.a_rl[i], &parts.a_rule[i]);
                 let r = &mut self.roll;
                 r.actions.push(a.index() as i64);
-                r.logp.push(p[a.index()].max(MIN_PROB).ln());
+                r.logp.push(logp);
                 r.a_rl.extend_from_slice(&parts.a_rl[i]);
                 r.a_rule.extend_from_slice(&parts.a_rule[i]);
                 r.overruled.push(*a != parts.ruled[i]);
@@ -305,6 +319,35 @@ impl DecisionTrainer {
             self.record_step();
         }
         Ok((inference_s, env_s))
+    }
+
+    /// Environment `i`'s action under `lambda` and PPO's log-probability of the choice: sampled
+    /// from A_final (Eq. 5) with its `log A_final(a)`; with a held driver, from the driver's
+    /// distribution, drawn anew at every `hold_steps`-th step of the episode (the draw's log
+    /// lambda or log (1 - lambda) there, 0 between draws).
+    fn sample_action(
+        &mut self,
+        i: usize,
+        lambda: f32,
+        a_rl: &[f32; 4],
+        a_rule: &[f32; 4],
+    ) -> (Action, f32) {
+        let hold = self.config.decision.hold_steps;
+        if hold <= 1 {
+            let p = mix(lambda, a_rl, a_rule);
+            let a = choose(&p, ActionSelection::Sample, &mut self.rng);
+            return (a, p[a.index()].max(MIN_PROB).ln());
+        }
+        let driver = &mut self.drivers[i];
+        let draw = driver.step(hold, self.envs.episode_steps(i), lambda, &mut self.rng);
+        let p = driver.distribution(a_rl, a_rule);
+        let a = choose(p, ActionSelection::Sample, &mut self.rng);
+        let rl = driver.rl;
+        self.roll.draws.push(draw);
+        self.roll
+            .drivers
+            .push(if rl { RL_DRAWN } else { RULE_DRAWN });
+        (a, if draw { draw_log_prob(lambda, rl) } else { 0.0 })
     }
 
     /// The Decision Net's inputs and the mixture's parts of every environment at this step
@@ -365,12 +408,21 @@ impl DecisionTrainer {
             normalize_advantages(&mut adv);
         }
         let r = &self.roll;
+        let (scores, active): (Vec<f32>, Vec<bool>) = (0..r.actions.len())
+            .map(|i| {
+                let l = r.lambdas[i];
+                if r.draws.is_empty() {
+                    let a = 4 * i + r.actions[i] as usize;
+                    mixture_score(l, r.a_rl[a], r.a_rule[a])
+                } else {
+                    draw_score(l, r.drivers[i] == RL_DRAWN, r.draws[i])
+                }
+            })
+            .unzip();
         let samples = LambdaSamples {
             advantages: &adv,
-            actions: &r.actions,
-            a_rl: &r.a_rl,
-            a_rule: &r.a_rule,
-            lambdas: &r.lambdas,
+            scores: &scores,
+            active: &active,
             envs: self.config.num_envs,
         };
         let g = lambda_gradient(&samples, GRADIENT_BLOCK_STEPS);
@@ -431,7 +483,9 @@ impl DecisionTrainer {
         if normalize {
             normalize_advantages(&mut adv);
         }
-        let (actions, old_logp) = (gather(&r.actions, index), gather(&r.logp, index));
+        let held = !r.draws.is_empty();
+        let choices = if held { &r.drivers } else { &r.actions };
+        let (actions, old_logp) = (gather(choices, index), gather(&r.logp, index));
         let (old_values, ret) = (gather(&r.values, index), gather(returns, index));
         let batch = MixtureBatch {
             inputs: &rows(&r.inputs, w),
@@ -448,7 +502,12 @@ impl DecisionTrainer {
         };
         let warmup = self.updates < self.config.aprr.critic_warmup_updates;
         let a_rl = self.category_distribution(index);
-        let (loss, values, logits) = mixture_ppo_loss(&self.decision, &batch, a_rl, c, &dev);
+        let (loss, values, logits) = if held {
+            let draws = gather(&r.draws, index);
+            held_driver_ppo_loss(&self.decision, &batch, &draws, c, &dev)
+        } else {
+            mixture_ppo_loss(&self.decision, &batch, a_rl, c, &dev)
+        };
         let prior = self.config.aprr.lambda_prior_coef;
         let total = if warmup {
             // The critic's warm-up: its value loss alone, lambda untouched.
@@ -548,14 +607,18 @@ impl DecisionTrainer {
     /// The trainer's counters and states, for a checkpoint.
     pub(crate) fn trainer_state(&self) -> TrainerState {
         let counters = [self.updates, self.env_steps, self.episodes];
-        TrainerState::capture(
+        let mut s = TrainerState::capture(
             counters,
             self.wall_s,
             &self.rng,
             &self.state,
             &self.keep,
             &self.window,
-        )
+        );
+        if self.config.decision.hold_steps > 1 {
+            s.rl_drives = self.drivers.iter().map(|d| d.rl).collect();
+        }
+        s
     }
 
     /// Restores what [`trainer_state`](Self::trainer_state) saved (`word_pos`: the RNG's).
@@ -566,6 +629,9 @@ impl DecisionTrainer {
         self.state = s.policy_state(self.config.net.hidden);
         self.window = s.episode_window();
         self.keep = s.keep;
+        if s.rl_drives.len() == self.drivers.len() {
+            self.drivers = s.rl_drives.iter().map(|&rl| HeldDriver { rl }).collect();
+        }
     }
 }
 

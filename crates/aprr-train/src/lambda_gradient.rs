@@ -1,12 +1,15 @@
 //! How much of PPO's gradient on lambda is signal (ours, a diagnostic of stage 2, logged per
 //! update in `metrics.jsonl`). Each sample's share of the surrogate's gradient, at the rollout's
 //! own policy (ratio 1), with respect to a shift of lambda's logit shared by every sample:
-//! `g = A d log A_final(a) / d logit = A (A_rl(a) - A_rule(a)) lambda (1 - lambda) / A_final(a)`
-//! (Eq. 5), which is 0 wherever the Category Net and the Rule Model give the executed action the
-//! same probability. Its mean says which way PPO pushes lambda's mean; the mean over its standard
-//! error (z) says whether the rollout could tell that direction from noise. Consecutive steps of
-//! one environment share their advantages' future (GAE), so the error is taken over blocks of
-//! consecutive steps of one environment (a cluster-robust standard error), not over samples.
+//! `g = A s`, `s` the sample's score `d log pi / d logit`. With Eq. 5 at every step
+//! ([`mixture_score`]) `s = (A_rl(a) - A_rule(a)) lambda (1 - lambda) / A_final(a)`, which is 0
+//! wherever the Category Net and the Rule Model give the executed action the same probability;
+//! with a held driver (`decision.hold_steps` > 1, [`draw_score`]) `s = d - lambda` at the draws
+//! (`d` 1 when the Category Net drives) and 0 on the steps between. The mean of `g` says which
+//! way PPO pushes lambda's mean; the mean over its standard error (z) says whether the rollout
+//! could tell that direction from noise. Consecutive steps of one environment share their
+//! advantages' future (GAE), so the error is taken over blocks of consecutive steps of one
+//! environment (a cluster-robust standard error), not over samples.
 
 /// The per-sample gradient's mean, its z score and the share of samples where lambda matters.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -15,7 +18,7 @@ pub(crate) struct LambdaGradient {
     pub(crate) mean: f32,
     /// `mean` over its block standard error (0 when it cannot be estimated).
     pub(crate) z: f32,
-    /// Share of samples where `|A_rl(a) - A_rule(a)| > 0.05`.
+    /// Share of samples where lambda matters (the `active` flags).
     pub(crate) active: f32,
 }
 
@@ -23,13 +26,29 @@ pub(crate) struct LambdaGradient {
 pub(crate) struct LambdaSamples<'a> {
     /// The advantages PPO uses (normalised over the rollout when PPO normalises them).
     pub(crate) advantages: &'a [f32],
-    pub(crate) actions: &'a [i64],
-    /// A_rl `[n * 4]`.
-    pub(crate) a_rl: &'a [f32],
-    /// A_rule `[n * 4]`.
-    pub(crate) a_rule: &'a [f32],
-    pub(crate) lambdas: &'a [f32],
+    /// Per sample, `d log pi / d logit` of what was chosen, at the rollout's policy.
+    pub(crate) scores: &'a [f32],
+    /// Per sample, whether the choice depends on lambda.
+    pub(crate) active: &'a [bool],
     pub(crate) envs: usize,
+}
+
+/// Eq. 5's score of an executed action the Category Net gives `p_rl` and the Rule Model `p_rule`
+/// under `lambda`, and whether they differ by more than 0.05.
+pub(crate) fn mixture_score(lambda: f32, p_rl: f32, p_rule: f32) -> (f32, bool) {
+    let mixed = (lambda * p_rl + (1.0 - lambda) * p_rule).max(aprr_policy::MIN_PROB);
+    let score = (p_rl - p_rule) * lambda * (1.0 - lambda) / mixed;
+    (score, (p_rl - p_rule).abs() > 0.05)
+}
+
+/// A held driver's score: at a draw (`draw`) `1 - lambda` when the Category Net was drawn
+/// (`rl`), `-lambda` when the Rule Model was; 0 (and inactive) between draws.
+pub(crate) fn draw_score(lambda: f32, rl: bool, draw: bool) -> (f32, bool) {
+    match (draw, rl) {
+        (false, _) => (0.0, false),
+        (true, true) => (1.0 - lambda, true),
+        (true, false) => (-lambda, true),
+    }
 }
 
 /// Consecutive steps of one environment per block of the standard error (about twice GAE's
@@ -38,7 +57,7 @@ pub(crate) const GRADIENT_BLOCK_STEPS: usize = 32;
 
 /// The gradient statistics of `s` with blocks of `block` steps.
 pub(crate) fn lambda_gradient(s: &LambdaSamples<'_>, block: usize) -> LambdaGradient {
-    let n = s.actions.len();
+    let n = s.scores.len();
     if n == 0 || s.envs == 0 {
         return LambdaGradient::default();
     }
@@ -47,23 +66,20 @@ pub(crate) fn lambda_gradient(s: &LambdaSamples<'_>, block: usize) -> LambdaGrad
         vec![0.0f64; s.envs * blocks_per_env],
         vec![0.0f64; s.envs * blocks_per_env],
     );
-    let (mut total, mut active) = (0.0f64, 0usize);
+    let mut total = 0.0f64;
     for i in 0..n {
-        let a = s.actions[i] as usize;
-        let (p_rl, p_rule, l) = (s.a_rl[4 * i + a], s.a_rule[4 * i + a], s.lambdas[i]);
-        let mixed = (l * p_rl + (1.0 - l) * p_rule).max(aprr_policy::MIN_PROB);
-        let g = f64::from(s.advantages[i] * (p_rl - p_rule) * l * (1.0 - l) / mixed);
+        let g = f64::from(s.advantages[i] * s.scores[i]);
         let b = (i % s.envs) * blocks_per_env + (i / s.envs) / block.max(1);
         sums[b] += g;
         sizes[b] += 1.0;
         total += g;
-        active += usize::from((p_rl - p_rule).abs() > 0.05);
     }
     let mean = total / n as f64;
     let used: Vec<(f64, f64)> = sums.into_iter().zip(sizes).filter(|p| p.1 > 0.0).collect();
     let k = used.len() as f64;
     let spread: f64 = used.iter().map(|(s, m)| (s - m * mean).powi(2)).sum();
     let se = (spread * k / (k - 1.0).max(1.0)).sqrt() / n as f64;
+    let active = s.active.iter().filter(|&&a| a).count();
     LambdaGradient {
         mean: mean as f32,
         z: if se > 0.0 { (mean / se) as f32 } else { 0.0 },
@@ -75,6 +91,11 @@ pub(crate) fn lambda_gradient(s: &LambdaSamples<'_>, block: usize) -> LambdaGrad
 mod tests {
     use super::*;
 
+    /// Eq. 5's scores of `(lambda, A_rl(a), A_rule(a))` rows.
+    fn mixture_scores(rows: &[(f32, f32, f32)]) -> (Vec<f32>, Vec<bool>) {
+        rows.iter().map(|&(l, a, b)| mixture_score(l, a, b)).unzip()
+    }
+
     /// Two environments, two steps (samples 0 and 2 are environment 0's). By hand, with the
     /// executed action's (lambda, A_rl, A_rule, advantage):
     /// 0: (0.5, 0.9, 0.1, 1): d log A_final / d logit = 0.8 * 0.25 / 0.5 = 0.4, g = 0.4;
@@ -85,25 +106,16 @@ mod tests {
     /// sums 0.4 and 0.0 against 2 * 0.1, squares 0.08, times 2, root 0.4, over 4: se 0.1, z 1.
     #[test]
     fn the_gradient_its_z_and_the_active_share_are_hand_computed() {
-        let one_hot = |k: usize, p: f32| {
-            let mut v = [(1.0 - p) / 3.0; 4];
-            v[k] = p;
-            v
-        };
-        let a_rl: Vec<f32> = [0.9, 0.1, 0.5, 1.0]
-            .iter()
-            .flat_map(|&p| one_hot(1, p))
-            .collect();
-        let a_rule: Vec<f32> = [0.1, 0.9, 0.5, 0.0]
-            .iter()
-            .flat_map(|&p| one_hot(1, p))
-            .collect();
+        let (scores, active) = mixture_scores(&[
+            (0.5, 0.9, 0.1),
+            (0.5, 0.1, 0.9),
+            (0.2, 0.5, 0.5),
+            (0.2, 1.0, 0.0),
+        ]);
         let s = LambdaSamples {
             advantages: &[1.0, -1.0, 3.0, -0.5],
-            actions: &[1, 1, 1, 1],
-            a_rl: &a_rl,
-            a_rule: &a_rule,
-            lambdas: &[0.5, 0.5, 0.2, 0.2],
+            scores: &scores,
+            active: &active,
             envs: 2,
         };
         let by_step = lambda_gradient(&s, 1);
@@ -115,15 +127,40 @@ mod tests {
         assert!((by_env.z - 1.0).abs() < 1e-5, "{by_env:?}");
     }
 
+    /// A held driver, one environment, four steps with draws at steps 0 and 2: lambda 0.3 and
+    /// the Category Net drawn (score 0.7), then lambda 0.6 and the Rule Model drawn (-0.6);
+    /// advantages 2, 5, -1, 7: g = 1.4, 0, 0.6, 0, mean 0.5, active 2 of 4. Blocks of two steps:
+    /// sums 1.4 and 0.6 against 2 * 0.5, deviations 0.4 and -0.4, squares 0.32, times 2, root
+    /// 0.8, over 4: se 0.2, z 2.5.
+    #[test]
+    fn a_held_drivers_gradient_counts_the_draws_alone() {
+        let rows = [
+            (0.3, true, true),
+            (0.3, true, false),
+            (0.6, false, true),
+            (0.6, false, false),
+        ];
+        let (scores, active): (Vec<f32>, Vec<bool>) =
+            rows.iter().map(|&(l, rl, d)| draw_score(l, rl, d)).unzip();
+        let s = LambdaSamples {
+            advantages: &[2.0, 5.0, -1.0, 7.0],
+            scores: &scores,
+            active: &active,
+            envs: 1,
+        };
+        let g = lambda_gradient(&s, 2);
+        assert!((g.mean - 0.5).abs() < 1e-6, "{g:?}");
+        assert!((g.z - 2.5).abs() < 1e-5, "{g:?}");
+        assert_eq!(g.active, 0.5);
+    }
+
     #[test]
     fn no_disagreement_gives_no_gradient() {
-        let a = [0.25f32; 8];
+        let (scores, active) = mixture_scores(&[(0.3, 0.25, 0.25), (0.7, 0.25, 0.25)]);
         let s = LambdaSamples {
             advantages: &[2.0, -1.0],
-            actions: &[0, 3],
-            a_rl: &a,
-            a_rule: &a,
-            lambdas: &[0.3, 0.7],
+            scores: &scores,
+            active: &active,
             envs: 1,
         };
         assert_eq!(

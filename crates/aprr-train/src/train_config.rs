@@ -470,6 +470,16 @@ impl TrainConfig {
             .map_err(range)?;
         let coef = self.aprr.lambda_prior_coef;
         aprr_config::check_f32("aprr.lambda_prior_coef", coef, 0.0, 100.0).map_err(range)?;
+        if self.decision.hold_steps > 1 && self.aprr.finetune_explorer {
+            return Err(TrainError::Config {
+                field: "decision.hold_steps".into(),
+                message: format!(
+                    "= {} with aprr.finetune_explorer = true: a held driver is implemented for \
+                     the Decision Net alone (set hold_steps = 1 or finetune_explorer = false)",
+                    self.decision.hold_steps
+                ),
+            });
+        }
         Ok(())
     }
 

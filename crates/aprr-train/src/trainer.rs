@@ -52,6 +52,10 @@ pub struct TrainerState {
     pub keep: Vec<f32>,
     /// The last episodes' (return, success, steps).
     pub window: Vec<(f32, bool, u32)>,
+    /// Stage 2 with a held driver: per environment whether the Category Net drives its current
+    /// stretch (left out when empty, so other runs' files are as they were).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rl_drives: Vec<bool>,
 }
 
 impl TrainerState {
@@ -83,6 +87,7 @@ impl TrainerState {
                 .iter()
                 .map(|e| (e.episode_return, e.success, e.steps))
                 .collect(),
+            rl_drives: Vec::new(),
         }
     }
 

@@ -232,3 +232,51 @@ fn fine_tuning_moves_the_category_net_alone_and_resumes_exactly() {
     assert_ne!(tuned_p, frozen_p, "the Category Net moved");
     assert_eq!(tuned_v, frozen_v, "the critic and the trunk did not");
 }
+
+/// With a held driver (`decision.hold_steps` = 3) stage 2 learns on the draws alone (about a
+/// third of the samples are active), writes the option into the model's metadata, resumes
+/// exactly from a checkpoint taken in the middle of a stretch (16 steps per update), and refuses
+/// the option with a fine-tuned Category Net, naming the field.
+#[test]
+fn a_held_driver_learns_on_its_draws_and_resumes_exactly() {
+    let d = dir("hold");
+    let mut c = config(&d, net());
+    c.decision.hold_steps = 3;
+    c.decision.lambda_bias = 0.0; // lambda about 0.5: both drivers drawn often
+    c.seed = 5; // the Category Net drives both environments at the checkpoint
+    c.total_env_steps = 96;
+    let run = |c: &TrainConfig, out: &Path, resume: bool| {
+        run_decision_training(
+            c.clone(),
+            ObjectNavEnvs::new(c).unwrap(),
+            &options(out, resume),
+        )
+        .unwrap()
+    };
+    let whole = d.join("whole");
+    let all = run(&c, &whole, false);
+    assert_eq!(all.len(), 3);
+    assert!(
+        all.iter()
+            .all(|m| (0.25..=0.5).contains(&m.lambda_active) && m.lambda_grad.is_finite()),
+        "{:?}",
+        all.iter().map(|m| m.lambda_active).collect::<Vec<_>>()
+    );
+    assert!(all[1].policy_loss != 0.0 || all[2].policy_loss != 0.0);
+    let parts = d.join("parts");
+    let first = TrainConfig {
+        total_env_steps: 32,
+        ..c.clone()
+    };
+    run(&first, &parts, false);
+    assert_eq!(learned(&run(&c, &parts, true)), learned(&all));
+    let (_, meta) =
+        load_aprr_checkpoint(&whole.join("model.safetensors"), &Device::flex()).unwrap();
+    assert_eq!(meta.decision.hold_steps, 3);
+
+    c.aprr.finetune_explorer = true;
+    let e = DecisionTrainer::new(c.clone(), ObjectNavEnvs::new(&c).unwrap())
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("decision.hold_steps"), "{e}");
+}

@@ -60,8 +60,8 @@ fn every_shipped_config_parses_and_validates() {
         }
     }
     // sim, map, rule, uniteam, detector, ten train configs (RL*: three, the last mile: four,
-    // APRR's two stages, KuzHum) and twenty-four experiments.
-    assert_eq!(checked, 39);
+    // APRR's two stages, KuzHum) and twenty-five experiments.
+    assert_eq!(checked, 40);
 }
 
 #[test]

@@ -42,13 +42,16 @@ pub fn run_decision_training(
         append_metric(&metrics_path, &m)?;
         bar.set_position(m.env_steps.min(config.total_env_steps));
         let line = format!(
-            "success {:.2}, return {:.2}, lambda {:.3} +- {:.3} (gradient z {:+.1}), overrules \
-             {:.3}, {:.0} steps/s",
+            "success {:.2}, return {:.2}, lambda {:.3} +- {:.3} (gradient z {:+.1}; along F \
+             {:+.1}, D {:+.1}, progress {:+.1}), overrules {:.3}, {:.0} steps/s",
             m.success_rate,
             m.mean_return,
             m.lambda_mean,
             m.lambda_std,
             m.lambda_grad_z,
+            m.lambda_grad_z_visits,
+            m.lambda_grad_z_density,
+            m.lambda_grad_z_progress,
             m.overrule_share,
             m.steps_per_s
         );

@@ -16,7 +16,7 @@ use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
 use crate::held_driver_loss::{RL_DRAWN, RULE_DRAWN, draw_log_prob, held_driver_ppo_loss};
 use crate::lambda_gradient::{
-    GRADIENT_BLOCK_STEPS, LambdaSamples, draw_score, lambda_gradient, mixture_score,
+    GRADIENT_BLOCK_STEPS, LambdaSamples, draw_score, lambda_gradient, mixture_score, scores_along,
 };
 use crate::lambda_prior::{lambda_prior_kl, sigmoid_of};
 use crate::objectnav_envs::ObjectNavEnvs;
@@ -427,6 +427,22 @@ impl DecisionTrainer {
         };
         let g = lambda_gradient(&samples, GRADIENT_BLOCK_STEPS);
         (m.lambda_grad, m.lambda_grad_z, m.lambda_active) = (g.mean, g.z, g.active);
+        let z_along = |column: usize| {
+            let feature: Vec<f32> = r.inputs.chunks(self.width).map(|x| x[column]).collect();
+            let along = scores_along(&scores, &feature);
+            let s = LambdaSamples {
+                scores: &along,
+                ..samples
+            };
+            lambda_gradient(&s, GRADIENT_BLOCK_STEPS).z
+        };
+        // The Decision Net's inputs: h, A_rl, A_rule, F and D at the agent's cell, ..., progress.
+        let at_agent = self.config.net.hidden + 2 * 4;
+        if self.config.decision.map_stats {
+            m.lambda_grad_z_visits = z_along(at_agent);
+            m.lambda_grad_z_density = z_along(at_agent + 1);
+        }
+        m.lambda_grad_z_progress = z_along(self.width - 1);
     }
 
     /// Stores one step's rewards and episode ends.

@@ -23,6 +23,7 @@ pub(crate) struct LambdaGradient {
 }
 
 /// The rollout's samples, time-major (`index = step * envs + env`).
+#[derive(Clone, Copy)]
 pub(crate) struct LambdaSamples<'a> {
     /// The advantages PPO uses (normalised over the rollout when PPO normalises them).
     pub(crate) advantages: &'a [f32],
@@ -49,6 +50,32 @@ pub(crate) fn draw_score(lambda: f32, rl: bool, draw: bool) -> (f32, bool) {
         (true, true) => (1.0 - lambda, true),
         (true, false) => (-lambda, true),
     }
+}
+
+/// The scores of a shift of lambda's logit proportional to `feature` (one value per sample,
+/// standardised over the samples): `score * (f - mean) / sd`, so [`lambda_gradient`] of them
+/// says whether the advantages pay for making lambda depend on the feature. All 0 when the
+/// feature does not vary.
+pub(crate) fn scores_along(scores: &[f32], feature: &[f32]) -> Vec<f32> {
+    let n = feature.len().max(1) as f64;
+    let mean = feature.iter().map(|&f| f64::from(f)).sum::<f64>() / n;
+    let var = feature
+        .iter()
+        .map(|&f| (f64::from(f) - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    let sd = var.sqrt();
+    scores
+        .iter()
+        .zip(feature)
+        .map(|(&s, &f)| {
+            if sd > 0.0 {
+                (f64::from(s) * (f64::from(f) - mean) / sd) as f32
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 /// Consecutive steps of one environment per block of the standard error (about twice GAE's
@@ -152,6 +179,17 @@ mod tests {
         assert!((g.mean - 0.5).abs() < 1e-6, "{g:?}");
         assert!((g.z - 2.5).abs() < 1e-5, "{g:?}");
         assert_eq!(g.active, 0.5);
+    }
+
+    /// Along a feature 0, 2, 4 (mean 2, sd sqrt(8/3) = 1.6329932): the scores 1, 1, 3 become
+    /// -1.2247449, 0 and 3.6742346; a constant feature gives 0 everywhere.
+    #[test]
+    fn scores_along_a_feature_are_standardised_by_hand() {
+        let got = scores_along(&[1.0, 1.0, 3.0], &[0.0, 2.0, 4.0]);
+        for (a, b) in got.iter().zip([-1.224_744_9, 0.0, 3.674_234_6]) {
+            assert!((a - b).abs() < 1e-6, "{got:?}");
+        }
+        assert_eq!(scores_along(&[1.0, 2.0], &[0.5, 0.5]), [0.0, 0.0]);
     }
 
     #[test]

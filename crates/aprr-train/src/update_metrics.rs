@@ -93,6 +93,18 @@ pub struct UpdateMetrics {
     /// probabilities more than 0.05 apart (the only steps where lambda's gradient is not 0).
     #[serde(default)]
     pub lambda_active: f32,
+    /// APRR stage 2: the z of PPO's gradient along a state-dependent shift of lambda's logit,
+    /// proportional to the agent's visit frequency F at its cell (standardised over the
+    /// rollout; positive: the advantages pay for more lambda where the robot has been often).
+    /// 0 without F and D.
+    #[serde(default)]
+    pub lambda_grad_z_visits: f32,
+    /// APRR stage 2: the same along the path density D at the agent's cell.
+    #[serde(default)]
+    pub lambda_grad_z_density: f32,
+    /// APRR stage 2: the same along the episode's progress (later steps).
+    #[serde(default)]
+    pub lambda_grad_z_progress: f32,
 }
 
 /// A float of `metrics.jsonl`, where serde_json writes NaN as `null`.

@@ -71,7 +71,7 @@ fn options(out: &Path, resume: bool) -> RunOptions {
 }
 
 /// The learning statistics of each update (timings aside).
-fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 7]> {
+fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 8]> {
     m.iter()
         .map(|m| {
             [
@@ -82,6 +82,7 @@ fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 7]> {
                 m.lambda_std,
                 m.mean_return,
                 m.lambda_grad,
+                m.lambda_grad_z_visits,
             ]
         })
         .collect()
@@ -114,6 +115,15 @@ fn stage_two_resumes_exactly_and_writes_both_networks() {
         && m.lambda_active <= 1.0
         && m.lambda_grad.is_finite()
         && m.lambda_grad_z.is_finite()));
+    // ... and along the state-dependent directions (F and D vary along the walks).
+    assert!(all.iter().all(|m| {
+        let z = [
+            m.lambda_grad_z_visits,
+            m.lambda_grad_z_density,
+            m.lambda_grad_z_progress,
+        ];
+        z.iter().all(|v| v.is_finite()) && z.iter().any(|&v| v != 0.0)
+    }));
 
     let parts = d.join("parts");
     let first = TrainConfig {

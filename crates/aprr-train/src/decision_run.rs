@@ -43,7 +43,7 @@ pub fn run_decision_training(
         bar.set_position(m.env_steps.min(config.total_env_steps));
         let line = format!(
             "success {:.2}, return {:.2}, lambda {:.3} +- {:.3} (gradient z {:+.1}; along F \
-             {:+.1}, D {:+.1}, progress {:+.1}), overrules {:.3}, {:.0} steps/s",
+             {:+.1}, D {:+.1}, progress {:+.1}; signal/noise {:.2}), overrules {:.3}, {:.0} steps/s",
             m.success_rate,
             m.mean_return,
             m.lambda_mean,
@@ -52,6 +52,7 @@ pub fn run_decision_training(
             m.lambda_grad_z_visits,
             m.lambda_grad_z_density,
             m.lambda_grad_z_progress,
+            m.decision_grad_snr,
             m.overrule_share,
             m.steps_per_s
         );

@@ -14,7 +14,10 @@
 use crate::error::{TrainError, TrainResult};
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
-use crate::held_driver_loss::{RL_DRAWN, RULE_DRAWN, draw_log_prob, held_driver_ppo_loss};
+use crate::gradient_snr::{flat_gradients, signal_to_noise};
+use crate::held_driver_loss::{
+    RL_DRAWN, RULE_DRAWN, draw_log_prob, draw_log_probs, held_driver_ppo_loss,
+};
 use crate::lambda_gradient::{
     GRADIENT_BLOCK_STEPS, LambdaSamples, draw_score, lambda_gradient, mixture_score, scores_along,
 };
@@ -32,8 +35,8 @@ use aprr_policy::burn::tensor::activation::sigmoid;
 use aprr_policy::{
     ActionSelection, ActorCritic, CheckpointMeta, DecisionNet, HeldDriver, MIN_PROB, ObsBatch,
     Policy, PolicyState, PolicyStep, append_decision_input, choose, float_tensor,
-    gated_distribution, gated_distribution_tensor, load_checkpoint, mix, mixture_log_probs,
-    rule_distribution, to_vec,
+    gated_distribution, gated_distribution_tensor, int_tensor, load_checkpoint, mix,
+    mixture_log_probs, rule_distribution, to_vec,
 };
 use aprr_types::Action;
 use rand::SeedableRng;
@@ -443,6 +446,54 @@ impl DecisionTrainer {
             m.lambda_grad_z_density = z_along(at_agent + 1);
         }
         m.lambda_grad_z_progress = z_along(self.width - 1);
+        m.decision_grad_snr = signal_to_noise(&self.block_gradients(&adv));
+    }
+
+    /// PPO's surrogate gradient on the Decision Net's weights at the rollout's policy (ratio 1,
+    /// `-sum A log pi / n` over the samples PPO learns from), one per block of
+    /// [`GRADIENT_BLOCK_STEPS`] consecutive steps of one environment (`gradient_snr.rs`).
+    fn block_gradients(&self, adv: &[f32]) -> Vec<Vec<f32>> {
+        let (n, r, dev) = (self.config.num_envs, &self.roll, &self.device);
+        let steps = r.actions.len() / n.max(1);
+        let held = !r.draws.is_empty();
+        let total = r.actions.len() as f32;
+        let mut blocks = Vec::new();
+        for e in 0..n {
+            for start in (0..steps).step_by(GRADIENT_BLOCK_STEPS) {
+                let end = (start + GRADIENT_BLOCK_STEPS).min(steps);
+                let index: Vec<usize> = (start..end).map(|t| t * n + e).collect();
+                let b = index.len();
+                let weights: Vec<f32> = index
+                    .iter()
+                    .map(|&i| {
+                        if held && !r.draws[i] {
+                            0.0
+                        } else {
+                            -adv[i] / total
+                        }
+                    })
+                    .collect();
+                let inputs = gather_rows(&r.inputs, self.width, &index);
+                let lambda = sigmoid(
+                    self.decision
+                        .forward(&inputs, self.width, dev)
+                        .lambda_logits,
+                );
+                let logp_all = if held {
+                    draw_log_probs(lambda)
+                } else {
+                    let a_rl = float_tensor(&gather_rows(&r.a_rl, 4, &index), [b, 4], dev);
+                    let a_rule = float_tensor(&gather_rows(&r.a_rule, 4, &index), [b, 4], dev);
+                    mixture_log_probs(lambda, a_rl, a_rule)
+                };
+                let choices = gather(if held { &r.drivers } else { &r.actions }, &index);
+                let logp = logp_all.gather(1, int_tensor(&choices, [b, 1], dev));
+                let loss = (logp.flatten::<1>(0, 1) * float_tensor(&weights, [b], dev)).sum();
+                let grads = GradientsParams::from_grads(loss.backward(), &self.decision);
+                blocks.push(flat_gradients(&self.decision, &grads));
+            }
+        }
+        blocks
     }
 
     /// Stores one step's rewards and episode ends.

@@ -13,6 +13,7 @@ mod error;
 mod explore_reward;
 mod gae;
 mod grad_clip;
+mod gradient_snr;
 mod held_driver_loss;
 mod imitation;
 mod label_source;

@@ -105,6 +105,11 @@ pub struct UpdateMetrics {
     /// APRR stage 2: the same along the episode's progress (later steps).
     #[serde(default)]
     pub lambda_grad_z_progress: f32,
+    /// APRR stage 2: the squared norm of PPO's surrogate gradient on the Decision Net's weights
+    /// over the trace of its variance across blocks of 32 steps (`gradient_snr.rs`): about 1
+    /// when the gradient is noise in every direction, well above 1 with a signal.
+    #[serde(default)]
+    pub decision_grad_snr: f32,
 }
 
 /// A float of `metrics.jsonl`, where serde_json writes NaN as `null`.

@@ -124,6 +124,11 @@ fn stage_two_resumes_exactly_and_writes_both_networks() {
         ];
         z.iter().all(|v| v.is_finite()) && z.iter().any(|&v| v != 0.0)
     }));
+    // The gradient's signal to noise over every direction of the Decision Net.
+    assert!(
+        all.iter()
+            .all(|m| m.decision_grad_snr.is_finite() && m.decision_grad_snr > 0.0)
+    );
 
     let parts = d.join("parts");
     let first = TrainConfig {
@@ -267,8 +272,9 @@ fn a_held_driver_learns_on_its_draws_and_resumes_exactly() {
     let all = run(&c, &whole, false);
     assert_eq!(all.len(), 3);
     assert!(
-        all.iter()
-            .all(|m| (0.25..=0.5).contains(&m.lambda_active) && m.lambda_grad.is_finite()),
+        all.iter().all(|m| (0.25..=0.5).contains(&m.lambda_active)
+            && m.lambda_grad.is_finite()
+            && m.decision_grad_snr > 0.0),
         "{:?}",
         all.iter().map(|m| m.lambda_active).collect::<Vec<_>>()
     );

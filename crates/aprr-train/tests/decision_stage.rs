@@ -70,6 +70,16 @@ fn options(out: &Path, resume: bool) -> RunOptions {
     }
 }
 
+/// A stage-2 run of `c` into `out` (resumed from its checkpoint when `resume`).
+fn run(c: &TrainConfig, out: &Path, resume: bool) -> Vec<aprr_train::UpdateMetrics> {
+    run_decision_training(
+        c.clone(),
+        ObjectNavEnvs::new(c).unwrap(),
+        &options(out, resume),
+    )
+    .unwrap()
+}
+
 /// The learning statistics of each update (timings aside).
 fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 8]> {
     m.iter()
@@ -214,14 +224,6 @@ fn fine_tuning_moves_the_category_net_alone_and_resumes_exactly() {
     c.aprr.finetune_explorer = true;
     c.aprr.explorer_lr = 1e-2;
     c.total_env_steps = 96;
-    let run = |c: &TrainConfig, out: &Path, resume: bool| {
-        run_decision_training(
-            c.clone(),
-            ObjectNavEnvs::new(c).unwrap(),
-            &options(out, resume),
-        )
-        .unwrap()
-    };
     let whole = d.join("whole");
     let all = run(&c, &whole, false);
     assert_eq!(all.len(), 3);
@@ -260,14 +262,6 @@ fn a_held_driver_learns_on_its_draws_and_resumes_exactly() {
     c.decision.lambda_bias = 0.0; // lambda about 0.5: both drivers drawn often
     c.seed = 5; // the Category Net drives both environments at the checkpoint
     c.total_env_steps = 96;
-    let run = |c: &TrainConfig, out: &Path, resume: bool| {
-        run_decision_training(
-            c.clone(),
-            ObjectNavEnvs::new(c).unwrap(),
-            &options(out, resume),
-        )
-        .unwrap()
-    };
     let whole = d.join("whole");
     let all = run(&c, &whole, false);
     assert_eq!(all.len(), 3);

@@ -14,13 +14,7 @@
 use crate::error::{TrainError, TrainResult};
 use crate::gae::compute_gae;
 use crate::grad_clip::clip_global_norm;
-use crate::gradient_snr::{flat_gradients, signal_to_noise};
-use crate::held_driver_loss::{
-    RL_DRAWN, RULE_DRAWN, draw_log_prob, draw_log_probs, held_driver_ppo_loss,
-};
-use crate::lambda_gradient::{
-    GRADIENT_BLOCK_STEPS, LambdaSamples, draw_score, lambda_gradient, mixture_score, scores_along,
-};
+use crate::held_driver_loss::{RL_DRAWN, RULE_DRAWN, draw_log_prob, held_driver_ppo_loss};
 use crate::lambda_prior::{lambda_prior_kl, sigmoid_of};
 use crate::objectnav_envs::ObjectNavEnvs;
 use crate::ppo_loss::{LossCoefficients, LossTargets, normalize_advantages, ppo_loss_of_log_probs};
@@ -35,8 +29,8 @@ use aprr_policy::burn::tensor::activation::sigmoid;
 use aprr_policy::{
     ActionSelection, ActorCritic, CheckpointMeta, DecisionNet, HeldDriver, MIN_PROB, ObsBatch,
     Policy, PolicyState, PolicyStep, append_decision_input, choose, float_tensor,
-    gated_distribution, gated_distribution_tensor, int_tensor, load_checkpoint, mix,
-    mixture_log_probs, rule_distribution, to_vec,
+    gated_distribution, gated_distribution_tensor, load_checkpoint, mix, mixture_log_probs,
+    rule_distribution, to_vec,
 };
 use aprr_types::Action;
 use rand::SeedableRng;
@@ -108,7 +102,7 @@ pub(crate) fn mixture_ppo_loss(
 }
 
 /// Rows `index` of `v`, a row-major array of rows of `k` values.
-fn gather_rows(v: &[f32], k: usize, index: &[usize]) -> Vec<f32> {
+pub(crate) fn gather_rows(v: &[f32], k: usize, index: &[usize]) -> Vec<f32> {
     index
         .iter()
         .flat_map(|&i| v[i * k..(i + 1) * k].iter().copied())
@@ -151,8 +145,8 @@ pub struct DecisionTrainer {
     pub(crate) window: VecDeque<EpisodeStats>,
     obs: ObsBatch,
     infos: Vec<StepInfo>,
-    roll: DecisionRollout,
-    width: usize,
+    pub(crate) roll: DecisionRollout,
+    pub(crate) width: usize,
 }
 
 impl DecisionTrainer {
@@ -402,98 +396,6 @@ impl DecisionTrainer {
         let out = self.policy.step(&self.obs, &mut state, &self.keep)?;
         let parts = self.step_parts(&out, &state)?;
         Ok(self.decide(net, &parts.inputs).1)
-    }
-
-    /// The signal in PPO's gradient on lambda's mean, on the advantages as PPO will see them.
-    fn measure_lambda_gradient(&self, advantages: &[f32], m: &mut UpdateMetrics) {
-        let mut adv = advantages.to_vec();
-        if self.config.ppo.normalize_advantages {
-            normalize_advantages(&mut adv);
-        }
-        let r = &self.roll;
-        let (scores, active): (Vec<f32>, Vec<bool>) = (0..r.actions.len())
-            .map(|i| {
-                let l = r.lambdas[i];
-                if r.draws.is_empty() {
-                    let a = 4 * i + r.actions[i] as usize;
-                    mixture_score(l, r.a_rl[a], r.a_rule[a])
-                } else {
-                    draw_score(l, r.drivers[i] == RL_DRAWN, r.draws[i])
-                }
-            })
-            .unzip();
-        let samples = LambdaSamples {
-            advantages: &adv,
-            scores: &scores,
-            active: &active,
-            envs: self.config.num_envs,
-        };
-        let g = lambda_gradient(&samples, GRADIENT_BLOCK_STEPS);
-        (m.lambda_grad, m.lambda_grad_z, m.lambda_active) = (g.mean, g.z, g.active);
-        let z_along = |column: usize| {
-            let feature: Vec<f32> = r.inputs.chunks(self.width).map(|x| x[column]).collect();
-            let along = scores_along(&scores, &feature);
-            let s = LambdaSamples {
-                scores: &along,
-                ..samples
-            };
-            lambda_gradient(&s, GRADIENT_BLOCK_STEPS).z
-        };
-        // The Decision Net's inputs: h, A_rl, A_rule, F and D at the agent's cell, ..., progress.
-        let at_agent = self.config.net.hidden + 2 * 4;
-        if self.config.decision.map_stats {
-            m.lambda_grad_z_visits = z_along(at_agent);
-            m.lambda_grad_z_density = z_along(at_agent + 1);
-        }
-        m.lambda_grad_z_progress = z_along(self.width - 1);
-        m.decision_grad_snr = signal_to_noise(&self.block_gradients(&adv));
-    }
-
-    /// PPO's surrogate gradient on the Decision Net's weights at the rollout's policy (ratio 1,
-    /// `-sum A log pi / n` over the samples PPO learns from), one per block of
-    /// [`GRADIENT_BLOCK_STEPS`] consecutive steps of one environment (`gradient_snr.rs`).
-    fn block_gradients(&self, adv: &[f32]) -> Vec<Vec<f32>> {
-        let (n, r, dev) = (self.config.num_envs, &self.roll, &self.device);
-        let steps = r.actions.len() / n.max(1);
-        let held = !r.draws.is_empty();
-        let total = r.actions.len() as f32;
-        let mut blocks = Vec::new();
-        for e in 0..n {
-            for start in (0..steps).step_by(GRADIENT_BLOCK_STEPS) {
-                let end = (start + GRADIENT_BLOCK_STEPS).min(steps);
-                let index: Vec<usize> = (start..end).map(|t| t * n + e).collect();
-                let b = index.len();
-                let weights: Vec<f32> = index
-                    .iter()
-                    .map(|&i| {
-                        if held && !r.draws[i] {
-                            0.0
-                        } else {
-                            -adv[i] / total
-                        }
-                    })
-                    .collect();
-                let inputs = gather_rows(&r.inputs, self.width, &index);
-                let lambda = sigmoid(
-                    self.decision
-                        .forward(&inputs, self.width, dev)
-                        .lambda_logits,
-                );
-                let logp_all = if held {
-                    draw_log_probs(lambda)
-                } else {
-                    let a_rl = float_tensor(&gather_rows(&r.a_rl, 4, &index), [b, 4], dev);
-                    let a_rule = float_tensor(&gather_rows(&r.a_rule, 4, &index), [b, 4], dev);
-                    mixture_log_probs(lambda, a_rl, a_rule)
-                };
-                let choices = gather(if held { &r.drivers } else { &r.actions }, &index);
-                let logp = logp_all.gather(1, int_tensor(&choices, [b, 1], dev));
-                let loss = (logp.flatten::<1>(0, 1) * float_tensor(&weights, [b], dev)).sum();
-                let grads = GradientsParams::from_grads(loss.backward(), &self.decision);
-                blocks.push(flat_gradients(&self.decision, &grads));
-            }
-        }
-        blocks
     }
 
     /// Stores one step's rewards and episode ends.

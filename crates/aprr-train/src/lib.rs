@@ -6,6 +6,7 @@
 mod corridor;
 mod critic_warmup;
 mod decision_checkpoint;
+mod decision_diagnostics;
 mod decision_run;
 mod decision_trainer;
 mod env_snapshot;

@@ -192,9 +192,7 @@ impl AprrAgent {
         let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
         crate::to_vec(sigmoid(out.lambda_logits))[0]
     }
-}
 
-impl AprrAgent {
     /// Steps one draw of the driver holds: the checkpoint's `decision.hold_steps` when sampling
     /// (1 without a Decision Net, or with the argmax, which takes A_final's).
     fn hold_steps(&self) -> u32 {

@@ -90,6 +90,7 @@ pub fn score_cluster(
 }
 
 /// The ranking state of one agent: the prior, the episode goal's rates and scratch space.
+#[derive(Clone)]
 pub struct PoloRanker {
     config: PoloConfig,
     prior: Arc<PoloPrior>,

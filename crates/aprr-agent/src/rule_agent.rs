@@ -203,6 +203,7 @@ enum Target {
 }
 
 /// The Rule* agent (and, with [`RuleConfig::fbe`], FBE).
+#[derive(Clone)]
 pub struct RuleAgent {
     config: RuleConfig,
     map: SemanticMap,

@@ -1,5 +1,5 @@
 //! `aprr`: the command line of the aprr system (episodes, render, eval, train, curve, bench,
-//! calibrate-detector, collect, compare, reproduce, polo-prior).
+//! calibrate-detector, collect, compare, compare-drivers, fit-decision, reproduce, polo-prior).
 
 mod alloc_counter;
 mod bench_map;
@@ -9,9 +9,11 @@ mod cmd_bench;
 mod cmd_calibrate;
 mod cmd_collect;
 mod cmd_compare;
+mod cmd_compare_drivers;
 mod cmd_curve;
 mod cmd_episodes;
 mod cmd_eval;
+mod cmd_fit_decision;
 mod cmd_polo_prior;
 mod cmd_render;
 mod cmd_render_map;
@@ -51,6 +53,11 @@ enum Command {
     Table(cmd_table::Args),
     /// Two runs on the same episodes: differences with paired bootstrap intervals, McNemar
     Compare(cmd_compare::Args),
+    /// APRR's two drivers from the same states: where a stretch of the Category Net turns
+    /// Rule*'s episode (train episodes).
+    CompareDrivers(cmd_compare_drivers::Args),
+    /// APRR's Decision Net fitted to compare-drivers' branch points (held-out scores first).
+    FitDecision(cmd_fit_decision::Args),
     /// The paper's Tables 1 and 2: every row the project can run, in both perception modes,
     /// with 95% intervals, paired differences to Rule* and the paper's claims checked.
     Reproduce(cmd_reproduce::Args),
@@ -86,6 +93,8 @@ fn main() -> Result<()> {
         Command::Eval(a) => cmd_eval::run(*a),
         Command::Table(a) => cmd_table::run(a),
         Command::Compare(a) => cmd_compare::run(a),
+        Command::CompareDrivers(a) => cmd_compare_drivers::run(a),
+        Command::FitDecision(a) => cmd_fit_decision::run(a),
         Command::Reproduce(a) => cmd_reproduce::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::CalibrateDetector(a) => cmd_calibrate::run(a),

@@ -14,6 +14,9 @@ pub enum EvalError {
     /// From the map.
     #[error(transparent)]
     Map(#[from] aprr_map::MapError),
+    /// From a learned agent.
+    #[error(transparent)]
+    Policy(#[from] aprr_policy::PolicyError),
     /// A bad request (unknown agent, zero episodes, ...).
     #[error("{0}")]
     Invalid(String),

@@ -2,6 +2,7 @@
 //! in parallel, resumably, and reports the paper's metrics. Ground truth enters here, and only
 //! here and in the detector's input: metrics read the simulator's privileged information.
 
+mod driver_comparison;
 mod episode_progress;
 mod episode_result;
 mod error;
@@ -16,6 +17,9 @@ mod shipped;
 mod viz;
 
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
+pub use driver_comparison::{
+    BranchPoint, ComparisonConfig, Outcome, StretchDriver, compare_drivers, summary_table,
+};
 pub use episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
 pub use error::{EvalError, EvalResult};
 pub use evaluation::{EvalConfig, ExternalAgent, evaluate, read_results};

@@ -7,7 +7,7 @@
 //! instead of one prefix-sum lookup per row of the disk.
 
 /// Reusable buffers for [`DiskDilation::free_cells`].
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct DiskDilation {
     /// Horizontal dilations: for each distinct half-width, `rows + 2d` rows of `cols` bytes.
     runs: Vec<u8>,

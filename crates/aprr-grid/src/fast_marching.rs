@@ -31,7 +31,7 @@ pub struct Seed {
 }
 
 /// A fast-marching solver with its working buffers.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct FastMarching {
     /// Ring of buckets of open cells.
     buckets: Vec<Vec<u32>>,

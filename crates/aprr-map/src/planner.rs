@@ -37,7 +37,7 @@ pub struct Plan {
 }
 
 /// A reusable planner.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Planner {
     config: PlannerConfig,
     fmm: FastMarching,
@@ -59,7 +59,7 @@ pub struct Planner {
 
 /// The inputs of a fast-marching solve: the march is a pure function of them, so a plan whose
 /// inputs equal the last solve's reuses its field (a turn in place that saw nothing new).
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 struct SolveInputs {
     /// `distance` holds the field of these inputs.
     valid: bool,

@@ -81,13 +81,16 @@ impl MixtureTrace {
 }
 
 /// The Decision Net ready for inference.
+#[derive(Clone)]
 struct Decision {
     net: DecisionNet,
     config: DecisionConfig,
     device: Device,
 }
 
-/// The APRR exploration agent.
+/// The APRR exploration agent. A clone is the same agent at the same step of the same episode,
+/// going on independently (to branch an episode).
+#[derive(Clone)]
 pub struct AprrAgent {
     explorer: RlAgent,
     rule: RuleAgent,
@@ -100,6 +103,13 @@ pub struct AprrAgent {
     steps: u32,
     stats: Vec<f32>,
     inputs: Vec<f32>,
+    /// Build the Decision Net's input at every step, even when lambda does not need it
+    /// ([`AprrAgent::keep_decision_inputs`]).
+    keep_inputs: bool,
+    /// A_rl and A_rule at the last step.
+    last: ([f32; ACTIONS], [f32; ACTIONS]),
+    /// The Rule Model alone acts, the Category Net is no longer run ([`AprrAgent::rules_only`]).
+    rules_only: bool,
     trace: MixtureTrace,
 }
 
@@ -160,8 +170,67 @@ impl AprrAgent {
             steps: 0,
             stats: Vec::new(),
             inputs: Vec::new(),
+            keep_inputs: false,
+            last: ([0.0; ACTIONS], [0.0; ACTIONS]),
+            rules_only: false,
             trace: MixtureTrace::default(),
         })
+    }
+
+    /// From now on: lambda from `lambda`, the action chosen by `selection` (`greedy` or
+    /// `sample`) with a random stream from `seed`. A branch of an episode hands the wheel over
+    /// this way (`aprr-eval`'s driver comparison).
+    pub fn set_choice(
+        &mut self,
+        lambda: LambdaMode,
+        selection: ActionSelection,
+        seed: u64,
+    ) -> PolicyResult<()> {
+        if !matches!(selection, ActionSelection::Greedy | ActionSelection::Sample) {
+            return Err(PolicyError::Config(format!(
+                "APRR chooses from A_final by `greedy` or `sample`, not {selection:?}"
+            )));
+        }
+        if lambda == LambdaMode::Learned && self.decision.is_none() {
+            return Err(PolicyError::Config(
+                "a learned lambda needs a Decision Net".into(),
+            ));
+        }
+        self.lambda = lambda;
+        self.selection = selection;
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        Ok(())
+    }
+
+    /// From now on to the episode's end the Rule Model alone acts (its own choice, as lambda
+    /// fixed at 0 with the argmax gives it) and the Category Net is no longer run: a branch
+    /// that the rules drive to its end does not pay for a network whose state it will not use.
+    pub fn rules_only(&mut self) {
+        self.rules_only = true;
+    }
+
+    /// Build the Decision Net's input at every step (with a Decision Net), so that
+    /// [`AprrAgent::decision_input`] has it whatever lambda's mode.
+    pub fn keep_decision_inputs(&mut self, keep: bool) {
+        self.keep_inputs = keep;
+    }
+
+    /// The Decision Net's input at the last step: built there when lambda was learned or
+    /// inputs are kept; empty otherwise.
+    pub fn decision_input(&self) -> &[f32] {
+        &self.inputs
+    }
+
+    /// A_rl and A_rule at the last step.
+    pub fn distributions(&self) -> (&[f32; ACTIONS], &[f32; ACTIONS]) {
+        (&self.last.0, &self.last.1)
+    }
+
+    /// The Decision Net's lambda on `input` (`None` without a Decision Net).
+    pub fn decision_lambda(&self, input: &[f32]) -> Option<f32> {
+        let d = self.decision.as_ref()?;
+        let out = d.net.forward(input, input.len(), &d.device);
+        Some(crate::to_vec(sigmoid(out.lambda_logits))[0])
     }
 
     /// The mixture's record of the current episode.
@@ -171,6 +240,11 @@ impl AprrAgent {
 
     /// lambda for this step from the Decision Net (or the fixed value).
     fn lambda(&mut self, a_rl: &[f32; ACTIONS], a_rule: &[f32; ACTIONS]) -> f32 {
+        self.inputs.clear();
+        let learned = self.lambda == LambdaMode::Learned;
+        if (learned || self.keep_inputs) && self.decision.is_some() {
+            self.build_inputs(a_rl, a_rule);
+        }
         let d = match (self.lambda, &self.decision) {
             (LambdaMode::Fixed(v), _) => return v,
             (LambdaMode::VisitSwitch(k), _) => {
@@ -184,13 +258,17 @@ impl AprrAgent {
             (LambdaMode::Learned, Some(d)) => d,
             (LambdaMode::Learned, None) => return 0.0, // refused at construction
         };
-        self.inputs.clear();
+        let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
+        crate::to_vec(sigmoid(out.lambda_logits))[0]
+    }
+
+    /// The Decision Net's input at this step into `inputs` (with a Decision Net).
+    fn build_inputs(&mut self, a_rl: &[f32; ACTIONS], a_rule: &[f32; ACTIONS]) {
+        let Some(d) = &self.decision else { return };
         let h = self.explorer.hidden();
         let (map, steps) = (self.rule.map(), self.steps as usize);
         let (stats, inputs) = (&mut self.stats, &mut self.inputs);
         append_decision_input(&d.config, &h, a_rl, a_rule, map, steps, stats, inputs);
-        let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
-        crate::to_vec(sigmoid(out.lambda_logits))[0]
     }
 
     /// Steps one draw of the driver holds: the checkpoint's `decision.hold_steps` when sampling
@@ -238,11 +316,19 @@ impl Agent for AprrAgent {
         goal.hash(&mut h);
         self.rng = ChaCha8Rng::seed_from_u64(h.finish() ^ 0xa9a9);
         self.steps = 0;
+        self.rules_only = false;
         self.trace = MixtureTrace::default();
     }
 
     fn act(&mut self, percept: &Percept<'_>) -> Action {
         let ruled = self.rule.act(percept);
+        if self.rules_only {
+            self.rule.executed(ruled);
+            self.trace.lambdas.push(0.0);
+            self.trace.overruled.push(false);
+            self.steps += 1;
+            return ruled;
+        }
         let own = self.rule.action_distribution().unwrap_or([0.25; ACTIONS]);
         let w = self
             .decision
@@ -259,6 +345,7 @@ impl Agent for AprrAgent {
         let a_rl = gated_distribution(&actor, self.explorer.stop_head_probability());
         let lambda = self.lambda(&a_rl, &a_rule);
         let action = self.sample(lambda, &a_rl, &a_rule);
+        self.last = (a_rl, a_rule);
         self.rule.executed(action);
         self.explorer.executed(action);
         self.trace.lambdas.push(lambda);

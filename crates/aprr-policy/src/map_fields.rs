@@ -40,7 +40,7 @@ enum FieldGoal {
 /// inputs did not change (a turn that saw nothing new), and a goal-cell buffer. Keep one per map
 /// (per environment or agent): a planner shared by several maps would see another map's inputs
 /// at every call and never reuse a field. The fields are the same either way.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct MapFields {
     planners: [Planner; FIELD_CHANNELS],
     cells: Vec<usize>,

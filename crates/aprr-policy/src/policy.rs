@@ -52,7 +52,7 @@ pub struct PolicyStep {
 }
 
 /// A network for inference.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Policy {
     model: ActorCritic,
     config: NetConfig,

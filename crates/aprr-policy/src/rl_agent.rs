@@ -109,6 +109,7 @@ impl ActionSelection {
 }
 
 /// The RL agent.
+#[derive(Clone)]
 pub struct RlAgent {
     policy: Policy,
     state: PolicyState,

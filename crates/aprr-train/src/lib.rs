@@ -3,6 +3,7 @@
 //! rollout storage, GAE, the clipped PPO losses, global-norm gradient clipping, Adam, resumable
 //! checkpoints, `metrics.jsonl` and learning curves.
 
+mod branch_fit;
 mod corridor;
 mod critic_warmup;
 mod decision_checkpoint;
@@ -41,6 +42,10 @@ mod update_metrics;
 mod vec_env;
 mod viewpoint_expert;
 
+pub use branch_fit::{
+    BranchFitConfig, BranchSample, HeldOut, cross_validate, fit_branches, held_out_scores, lambdas,
+    win_share,
+};
 pub use corridor::CorridorEnvs;
 pub use decision_checkpoint::{
     DECISION_CHECKPOINT_VERSION, load_decision_checkpoint, save_decision_checkpoint,

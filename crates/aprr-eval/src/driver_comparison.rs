@@ -1,16 +1,17 @@
 //! APRR's two drivers compared from the same state (ours; issue 18's counterfactual): an episode
 //! is driven by the Rule Model alone (lambda fixed at 0 and its argmax: Rule* exactly, the base),
 //! and at every `every`-th step a copy of it (simulator, detector, loop state and agent) is
-//! driven by the Category Net for `hold` steps, then by the Rule Model again to its end. Both
-//! ends are scored as the evaluator scores an episode, so each branch point says whether giving
-//! the wheel to the Category Net for a stretch there turns the episode's outcome, with the
-//! episode's luck taken out: with ground truth the base and the rest of a branch are
-//! deterministic, and the stretch's draws come from a stream of the episode and step alone.
+//! driven by the Category Net for `hold` steps (or, the control, by random moves), then by the
+//! Rule Model again to its end. Both ends are scored as the evaluator scores an episode, so each
+//! branch point says whether giving the wheel to the Category Net for a stretch there turns the
+//! episode's outcome, with the episode's luck taken out: with ground truth the base and the rest
+//! of a branch are deterministic, and the stretch's draws come from a stream of the episode and
+//! step alone.
 
 use crate::episode_progress::EpisodeProgress;
 use crate::error::{EvalError, EvalResult};
 use aprr_agent::Agent;
-use aprr_policy::{ActionSelection, AprrAgent, LambdaMode};
+use aprr_policy::{ActionSelection, AprrAgent, LambdaMode, choose};
 use aprr_sim::{Env, Episode, HomeLibrary, Privileged};
 use aprr_sim_perception::{PerceptionConfig, SimPerception, make_perception};
 use aprr_types::Action;
@@ -84,13 +85,13 @@ pub struct BranchPoint {
     pub visits: u16,
     /// The checkpoint's Decision Net's lambda here (`None` without one).
     pub lambda: Option<f32>,
-    /// The Rule Model's action here differs from the Category Net's most probable one.
+    /// The Rule Model's choice here differs from the Category Net's most probable action.
     pub disagree: bool,
     /// The Decision Net's input here (empty without a Decision Net).
     pub input: Vec<f32>,
     /// The Rule Model drove on.
     pub base: Outcome,
-    /// The Category Net drove for a stretch first.
+    /// The stretch's driver drove first, then the Rule Model.
     pub branch: Outcome,
 }
 
@@ -237,7 +238,7 @@ fn compare_episode(
         let action = agent.act(&p.percept(env));
         p.check(agent)?;
         if let Some(branch) = branch {
-            pending.push(branch_point(&p, agent, branch));
+            pending.push(branch_point(&p, agent, action, branch));
         }
         if let Some(last) = p.execute(env, action, 0)? {
             break outcome(p, env, agent, last);
@@ -258,13 +259,20 @@ fn compare_episode(
         .collect())
 }
 
-/// What the base saw at the branch point (the agent has just acted there).
-fn branch_point(p: &EpisodeProgress, agent: &AprrAgent, branch: Outcome) -> Pending {
+/// What the base saw at the branch point (the agent has just chosen `ruled` there, the Rule
+/// Model's choice).
+fn branch_point(p: &EpisodeProgress, agent: &AprrAgent, ruled: Action, branch: Outcome) -> Pending {
     let visits = agent
         .semantic_map()
         .map_or(0, |m| m.visits()[m.agent_cell()]);
     let input = agent.decision_input().to_vec();
-    let (a_rl, a_rule) = agent.distributions();
+    // The Category Net's most probable action (the argmax draws nothing).
+    let a_rl = agent.distributions().0;
+    let rl = choose(
+        a_rl,
+        ActionSelection::Greedy,
+        &mut ChaCha8Rng::seed_from_u64(0),
+    );
     let lambda = (!input.is_empty())
         .then(|| agent.decision_lambda(&input))
         .flatten();
@@ -272,14 +280,14 @@ fn branch_point(p: &EpisodeProgress, agent: &AprrAgent, branch: Outcome) -> Pend
         step: p.step - 1,
         visits,
         lambda,
-        disagree: argmax(a_rl) != argmax(a_rule),
+        disagree: rl != ruled,
         input,
         branch,
     }
 }
 
-/// A copy of the episode driven by the Category Net for `config.hold` steps, then by the Rule
-/// Model to its end.
+/// A copy of the episode driven by the stretch's driver for `config.hold` steps, then by the
+/// Rule Model to its end.
 fn run_branch(
     config: &ComparisonConfig,
     mut p: EpisodeProgress,
@@ -320,11 +328,6 @@ fn outcome(p: EpisodeProgress, env: &Env, agent: &AprrAgent, last: Privileged) -
     }
 }
 
-/// The first most probable action's index.
-fn argmax(p: &[f32]) -> usize {
-    (0..p.len()).fold(0, |best, i| if p[i] > p[best] { i } else { best })
-}
-
 /// One row of [`summary_table`]: the branch points in a group and what their stretches turned.
 fn summary_row(name: &str, points: &[&BranchPoint]) -> String {
     let n = points.len();
@@ -352,9 +355,10 @@ fn summary_row(name: &str, points: &[&BranchPoint]) -> String {
 }
 
 /// A markdown table of `points`: in all, by F (the Rule Model's visit count of the agent's
-/// cell), by the episode's progress and by whether the drivers disagreed, how many stretches of
-/// the Category Net turned a failure into a success (won) or a success into a failure (lost),
-/// and the checkpoint's mean lambda at each kind of point.
+/// cell), by the episode's progress, by whether the Category Net's most probable action differed
+/// from the Rule Model's and by the base's outcome: how many stretches turned a failure into a
+/// success (won) or a success into a failure (lost), and the checkpoint's mean lambda at each
+/// kind of point.
 pub fn summary_table(points: &[BranchPoint]) -> String {
     let mut t = String::from(
         "| branch points | n | won | lost | net per point | lambda (won) | lambda (lost) | \

@@ -152,12 +152,7 @@ impl AprrAgent {
         lambda: LambdaMode,
         selection: ActionSelection,
     ) -> PolicyResult<Self> {
-        let selection = aprr_selection(selection, lambda);
-        if !matches!(selection, ActionSelection::Greedy | ActionSelection::Sample) {
-            return Err(PolicyError::Config(format!(
-                "APRR chooses from A_final by `auto`, `greedy` or `sample`, not {selection:?}"
-            )));
-        }
+        let selection = resolved_selection(selection, lambda)?;
         let rule = RuleAgent::new(rule).map_err(|e| PolicyError::Config(e.to_string()))?;
         Ok(Self {
             explorer: RlAgent::new(policy, ActionSelection::Greedy)?,
@@ -177,20 +172,16 @@ impl AprrAgent {
         })
     }
 
-    /// From now on: lambda from `lambda`, the action chosen by `selection` (`greedy` or
-    /// `sample`) with a random stream from `seed`. A branch of an episode hands the wheel over
-    /// this way (`aprr-eval`'s driver comparison).
+    /// From now on: lambda from `lambda`, the action chosen by `selection` (`auto`, `greedy` or
+    /// `sample`, as at construction) with a random stream from `seed`. A branch of an episode
+    /// hands the wheel over this way (`aprr-eval`'s driver comparison).
     pub fn set_choice(
         &mut self,
         lambda: LambdaMode,
         selection: ActionSelection,
         seed: u64,
     ) -> PolicyResult<()> {
-        if !matches!(selection, ActionSelection::Greedy | ActionSelection::Sample) {
-            return Err(PolicyError::Config(format!(
-                "APRR chooses from A_final by `greedy` or `sample`, not {selection:?}"
-            )));
-        }
+        let selection = resolved_selection(selection, lambda)?;
         if lambda == LambdaMode::Learned && self.decision.is_none() {
             return Err(PolicyError::Config(
                 "a learned lambda needs a Decision Net".into(),
@@ -245,21 +236,19 @@ impl AprrAgent {
         if (learned || self.keep_inputs) && self.decision.is_some() {
             self.build_inputs(a_rl, a_rule);
         }
-        let d = match (self.lambda, &self.decision) {
-            (LambdaMode::Fixed(v), _) => return v,
-            (LambdaMode::VisitSwitch(k), _) => {
+        match self.lambda {
+            LambdaMode::Fixed(v) => v,
+            LambdaMode::VisitSwitch(k) => {
                 let map = self.rule.map();
-                return if map.visits()[map.agent_cell()] > k {
+                if map.visits()[map.agent_cell()] > k {
                     1.0
                 } else {
                     0.0
-                };
+                }
             }
-            (LambdaMode::Learned, Some(d)) => d,
-            (LambdaMode::Learned, None) => return 0.0, // refused at construction
-        };
-        let out = d.net.forward(&self.inputs, self.inputs.len(), &d.device);
-        crate::to_vec(sigmoid(out.lambda_logits))[0]
+            // Without a Decision Net, refused at construction.
+            LambdaMode::Learned => self.decision_lambda(&self.inputs).unwrap_or(0.0),
+        }
     }
 
     /// The Decision Net's input at this step into `inputs` (with a Decision Net).
@@ -293,6 +282,21 @@ impl AprrAgent {
         let p = self.driver.distribution(a_rl, a_rule);
         choose(p, ActionSelection::Sample, &mut self.rng)
     }
+}
+
+/// `selection` with `auto` resolved ([`aprr_selection`]); APRR chooses by the argmax or by
+/// sampling, nothing else.
+fn resolved_selection(
+    selection: ActionSelection,
+    lambda: LambdaMode,
+) -> PolicyResult<ActionSelection> {
+    let selection = aprr_selection(selection, lambda);
+    if !matches!(selection, ActionSelection::Greedy | ActionSelection::Sample) {
+        return Err(PolicyError::Config(format!(
+            "APRR chooses from A_final by `auto`, `greedy` or `sample`, not {selection:?}"
+        )));
+    }
+    Ok(selection)
 }
 
 /// What `auto` means for APRR: sampling from A_final wherever the learned policy has a say (a

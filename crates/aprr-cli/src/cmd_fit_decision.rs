@@ -3,8 +3,8 @@
 //! by episode folds first, then the fit on all points, saved with the checkpoint's Category Net
 //! as an APRR checkpoint whose driver is held for the comparison's stretch.
 
-use anyhow::{Context, Result};
-use aprr_eval::BranchPoint;
+use anyhow::Result;
+use aprr_eval::read_branch_points;
 use aprr_policy::burn::prelude::Device;
 use aprr_policy::{
     APRR_FORMAT, AprrMeta, AprrNet, CheckpointMeta, DecisionConfig, checkpoint_format,
@@ -12,7 +12,6 @@ use aprr_policy::{
 };
 use aprr_train::{BranchFitConfig, BranchSample, HeldOut, cross_validate, fit_branches};
 use clap::Parser;
-use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `aprr fit-decision`.
@@ -144,21 +143,21 @@ fn load_explorer(
 
 /// The branch points of a compare-drivers file, as the fit sees them.
 fn read_samples(path: &Path) -> Result<Vec<BranchSample>> {
-    let f = std::fs::File::open(path)
-        .with_context(|| format!("cannot read {} (run aprr compare-drivers)", path.display()))?;
-    let mut out = Vec::new();
-    for (k, line) in std::io::BufReader::new(f).lines().enumerate() {
-        let p: BranchPoint = serde_json::from_str(&line?)
-            .with_context(|| format!("{}: line {} is not a branch point", path.display(), k + 1))?;
-        let turned = p.turned();
-        out.push(BranchSample {
+    anyhow::ensure!(
+        path.exists(),
+        "{}: no such file (run aprr compare-drivers)",
+        path.display()
+    );
+    let samples: Vec<BranchSample> = read_branch_points(path)?
+        .into_iter()
+        .map(|p| BranchSample {
             episode: p.episode,
+            turned: p.turned(),
             input: p.input,
-            turned,
-        });
-    }
-    anyhow::ensure!(!out.is_empty(), "{}: no branch points", path.display());
-    Ok(out)
+        })
+        .collect();
+    anyhow::ensure!(!samples.is_empty(), "{}: no branch points", path.display());
+    Ok(samples)
 }
 
 /// A markdown table of the folds' held-out scores and their total.

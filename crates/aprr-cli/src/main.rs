@@ -4,6 +4,7 @@
 mod alloc_counter;
 mod bench_map;
 mod bench_train;
+mod branch_plot;
 mod calibration_plot;
 mod cmd_bench;
 mod cmd_calibrate;

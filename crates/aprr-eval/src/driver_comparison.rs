@@ -328,60 +328,122 @@ fn outcome(p: EpisodeProgress, env: &Env, agent: &AprrAgent, last: Privileged) -
     }
 }
 
-/// One row of [`summary_table`]: the branch points in a group and what their stretches turned.
-fn summary_row(name: &str, points: &[&BranchPoint]) -> String {
-    let n = points.len();
-    let won = points.iter().filter(|b| b.turned() > 0).count();
-    let lost = points.iter().filter(|b| b.turned() < 0).count();
-    let lambda = |sign: i8| {
-        let l: Vec<f32> = points
-            .iter()
-            .filter(|b| b.turned() == sign)
-            .filter_map(|b| b.lambda)
-            .collect();
-        match l.len() {
-            0 => "-".to_string(),
-            k => format!("{:.3}", l.iter().sum::<f32>() / k as f32),
-        }
-    };
-    let net = (won as f64 - lost as f64) / n.max(1) as f64;
-    format!(
-        "| {name} | {n} | {won} | {lost} | {:+.3} | {} | {} | {} |\n",
-        net,
-        lambda(1),
-        lambda(-1),
-        lambda(0)
-    )
+/// The branch points of one group and what their stretches turned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchGroup {
+    /// The group's name ("all", "F 2-4", "step 100-199", ...).
+    pub name: String,
+    /// Points in it.
+    pub n: usize,
+    /// Stretches that turned a failure into a success.
+    pub won: usize,
+    /// Stretches that turned a success into a failure.
+    pub lost: usize,
+    /// The checkpoint's mean lambda at the won, lost and unchanged points (`None`: no such point,
+    /// or no Decision Net).
+    pub lambda: [Option<f32>; 3],
 }
 
-/// A markdown table of `points`: in all, by F (the Rule Model's visit count of the agent's
-/// cell), by the episode's progress, by whether the Category Net's most probable action differed
-/// from the Rule Model's and by the base's outcome: how many stretches turned a failure into a
-/// success (won) or a success into a failure (lost), and the checkpoint's mean lambda at each
-/// kind of point.
-pub fn summary_table(points: &[BranchPoint]) -> String {
-    let mut t = String::from(
-        "| branch points | n | won | lost | net per point | lambda (won) | lambda (lost) | \
-         lambda (same) |\n|---|---|---|---|---|---|---|---|\n",
-    );
-    let group = |f: &dyn Fn(&BranchPoint) -> bool| -> Vec<&BranchPoint> {
-        points.iter().filter(|b| f(b)).collect()
+impl BranchGroup {
+    fn of(name: String, points: &[&BranchPoint]) -> Self {
+        let count = |sign: i8| points.iter().filter(|b| b.turned() == sign).count();
+        let lambda = |sign: i8| {
+            let l: Vec<f32> = points
+                .iter()
+                .filter(|b| b.turned() == sign)
+                .filter_map(|b| b.lambda)
+                .collect();
+            (!l.is_empty()).then(|| l.iter().sum::<f32>() / l.len() as f32)
+        };
+        Self {
+            name,
+            n: points.len(),
+            won: count(1),
+            lost: count(-1),
+            lambda: [lambda(1), lambda(-1), lambda(0)],
+        }
+    }
+
+    /// Net wins per point.
+    pub fn net(&self) -> f64 {
+        (self.won as f64 - self.lost as f64) / self.n.max(1) as f64
+    }
+}
+
+/// The groups of `points` a summary shows: all of them, by F (the Rule Model's visit count of
+/// the agent's cell), by the episode's progress, by whether the Category Net's most probable
+/// action differed from the Rule Model's, and by the base's outcome.
+pub fn branch_groups(points: &[BranchPoint]) -> Vec<BranchGroup> {
+    let group = |name: String, f: &dyn Fn(&BranchPoint) -> bool| {
+        let members: Vec<&BranchPoint> = points.iter().filter(|b| f(b)).collect();
+        BranchGroup::of(name, &members)
     };
-    t += &summary_row("all", &group(&|_| true));
+    let mut out = vec![group("all".into(), &|_| true)];
     for (lo, hi) in [(0, 1), (2, 4), (5, 15), (16, u16::MAX)] {
         let name = match hi {
             u16::MAX => format!("F >= {lo}"),
             _ => format!("F {lo}-{hi}"),
         };
-        t += &summary_row(&name, &group(&|b| (lo..=hi).contains(&b.visits)));
+        out.push(group(name, &|b| (lo..=hi).contains(&b.visits)));
     }
     for (lo, hi) in [(0, 99), (100, 199), (200, 399), (400, 799)] {
-        let name = format!("step {lo}-{hi}");
-        t += &summary_row(&name, &group(&|b| (lo..=hi).contains(&b.step)));
+        out.push(group(format!("step {lo}-{hi}"), &|b| {
+            (lo..=hi).contains(&b.step)
+        }));
     }
-    t += &summary_row("drivers disagree", &group(&|b| b.disagree));
-    t += &summary_row("drivers agree", &group(&|b| !b.disagree));
-    t += &summary_row("base failed", &group(&|b| !b.base.success));
-    t += &summary_row("base succeeded", &group(&|b| b.base.success));
+    out.push(group("drivers disagree".into(), &|b| b.disagree));
+    out.push(group("drivers agree".into(), &|b| !b.disagree));
+    out.push(group("base failed".into(), &|b| !b.base.success));
+    out.push(group("base succeeded".into(), &|b| b.base.success));
+    out
+}
+
+/// A markdown table of [`branch_groups`]: per group the points, how many stretches won and
+/// lost, the net per point, and the checkpoint's mean lambda at each kind of point.
+pub fn summary_table(points: &[BranchPoint]) -> String {
+    let mut t = String::from(
+        "| branch points | n | won | lost | net per point | lambda (won) | lambda (lost) | \
+         lambda (same) |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let show = |l: Option<f32>| l.map_or("-".to_string(), |l| format!("{l:.3}"));
+    for g in branch_groups(points) {
+        t += &format!(
+            "| {} | {} | {} | {} | {:+.3} | {} | {} | {} |\n",
+            g.name,
+            g.n,
+            g.won,
+            g.lost,
+            g.net(),
+            show(g.lambda[0]),
+            show(g.lambda[1]),
+            show(g.lambda[2])
+        );
+    }
     t
+}
+
+/// Writes `points` to `path`, one JSON object per line (`branch_points.jsonl`).
+pub fn write_branch_points(path: &std::path::Path, points: &[BranchPoint]) -> EvalResult<()> {
+    use std::io::Write;
+    let io = crate::error::io_error(path);
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(&io)?);
+    for p in points {
+        let line = serde_json::to_string(p).map_err(|e| EvalError::Invalid(e.to_string()))?;
+        writeln!(f, "{line}").map_err(&io)?;
+    }
+    f.flush().map_err(&io)
+}
+
+/// The branch points of a file [`write_branch_points`] wrote.
+pub fn read_branch_points(path: &std::path::Path) -> EvalResult<Vec<BranchPoint>> {
+    let text = std::fs::read_to_string(path).map_err(crate::error::io_error(path))?;
+    text.lines()
+        .enumerate()
+        .map(|(k, line)| {
+            serde_json::from_str(line).map_err(|e| EvalError::Io {
+                path: path.display().to_string(),
+                message: format!("line {} is not a branch point: {e}", k + 1),
+            })
+        })
+        .collect()
 }

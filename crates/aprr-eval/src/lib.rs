@@ -18,7 +18,8 @@ mod viz;
 
 pub use aprr_sim_perception::{PerceptionConfig, make_perception};
 pub use driver_comparison::{
-    BranchPoint, ComparisonConfig, Outcome, StretchDriver, compare_drivers, summary_table,
+    BranchGroup, BranchPoint, ComparisonConfig, Outcome, StretchDriver, branch_groups,
+    compare_drivers, read_branch_points, summary_table, write_branch_points,
 };
 pub use episode_result::{EpisodeResult, ExplorationStop, MixtureStats};
 pub use error::{EvalError, EvalResult};

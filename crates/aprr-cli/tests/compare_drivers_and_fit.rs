@@ -1,0 +1,112 @@
+//! `aprr compare-drivers` and `aprr fit-decision` end to end: the files they document, a
+//! redraw beside another comparison, and bad values refused by name.
+
+mod common;
+
+use common::aprr;
+
+#[test]
+fn compare_drivers_writes_its_files_redraws_and_feeds_the_fit() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-drivers-{}", std::process::id()));
+    let (runs, fit) = (dir.join("drivers"), dir.join("fit"));
+    let runs_s = runs.to_str().unwrap();
+    let (ok, text) = aprr(&[
+        "compare-drivers",
+        "--episodes",
+        "2",
+        "--every",
+        "100",
+        "--hold",
+        "8",
+        "--threads",
+        "1",
+        "--out",
+        runs_s,
+    ]);
+    assert!(ok, "{text}");
+    for f in [
+        "branch_points.jsonl",
+        "summary.md",
+        "comparison.json",
+        "branch_points.png",
+    ] {
+        assert!(runs.join(f).is_file(), "{f}: {text}");
+    }
+    let lines = std::fs::read_to_string(runs.join("branch_points.jsonl")).unwrap();
+    assert!(lines.lines().count() >= 1, "{text}");
+    let png = runs.join("branch_points.png");
+    std::fs::remove_file(&png).unwrap();
+    let (ok, text) = aprr(&[
+        "compare-drivers",
+        "--redraw",
+        "--out",
+        runs_s,
+        "--beside",
+        runs_s,
+    ]);
+    assert!(ok && png.is_file(), "{text}");
+    let (ok, text) = aprr(&[
+        "fit-decision",
+        "--branches",
+        runs_s,
+        "--hold",
+        "8",
+        "--epochs",
+        "1",
+        "--folds",
+        "0",
+        "--out",
+        fit.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert!(fit.join("model.safetensors").is_file() && fit.join("fit.json").is_file());
+    // The fitted checkpoint is an APRR agent's, with the comparison's stretch.
+    let (ok, text) = aprr(&[
+        "eval",
+        "--agent",
+        "aprr",
+        "--checkpoint",
+        fit.join("model.safetensors").to_str().unwrap(),
+        "--split",
+        "train",
+        "--episodes",
+        "1",
+        "--max-steps",
+        "20",
+        "--out",
+        dir.join("eval").to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_values_are_refused_by_name() {
+    let dir = std::env::temp_dir().join(format!("aprr-cli-drivers-bad-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, text) = aprr(&["compare-drivers", "--every", "0", "--out", out]);
+    assert!(!ok && text.contains("every = 0"), "{text}");
+    let (ok, text) = aprr(&["compare-drivers", "--driver", "coin", "--out", out]);
+    assert!(!ok && text.contains("unknown stretch driver"), "{text}");
+    let (ok, text) = aprr(&[
+        "fit-decision",
+        "--branches",
+        out,
+        "--hold",
+        "0",
+        "--out",
+        out,
+    ]);
+    assert!(!ok && text.contains("--hold 0"), "{text}");
+    let (ok, text) = aprr(&[
+        "fit-decision",
+        "--branches",
+        out,
+        "--hold",
+        "8",
+        "--out",
+        out,
+    ]);
+    assert!(!ok && text.contains("no such file"), "{text}");
+    std::fs::remove_dir_all(&dir).ok();
+}

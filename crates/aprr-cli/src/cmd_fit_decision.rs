@@ -60,6 +60,16 @@ pub fn run(a: Args) -> Result<()> {
         "--folds 1 leaves nothing to train on: 0 or >= 2"
     );
     anyhow::ensure!(a.epochs >= 1, "--epochs must be at least 1");
+    anyhow::ensure!(
+        a.lr > 0.0 && a.lr <= 1.0,
+        "--lr {} is out of range, expected (0, 1]",
+        a.lr
+    );
+    anyhow::ensure!(
+        (0.0..=1.0).contains(&a.tie_weight),
+        "--tie-weight {} is out of range, expected [0, 1]",
+        a.tie_weight
+    );
     let checkpoint = match &a.checkpoint {
         Some(p) => p.clone(),
         None => crate::shipped::shipped_file("models/aprr_explore.safetensors")?,

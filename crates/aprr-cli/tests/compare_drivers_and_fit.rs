@@ -98,6 +98,25 @@ fn bad_values_are_refused_by_name() {
         out,
     ]);
     assert!(!ok && text.contains("--hold 0"), "{text}");
+    for (flag, value, message) in [
+        ("--lr", "0", "--lr 0 is out of range"),
+        ("--tie-weight", "1.5", "--tie-weight 1.5 is out of range"),
+        ("--folds", "1", "--folds 1 leaves nothing"),
+    ] {
+        let args = [
+            "fit-decision",
+            "--branches",
+            out,
+            "--hold",
+            "8",
+            flag,
+            value,
+            "--out",
+            out,
+        ];
+        let (ok, text) = aprr(&args);
+        assert!(!ok && text.contains(message), "{flag}: {text}");
+    }
     let (ok, text) = aprr(&[
         "fit-decision",
         "--branches",

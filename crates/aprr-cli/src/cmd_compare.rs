@@ -1,11 +1,13 @@
 //! `aprr compare`: two evaluation runs on the same episodes, episode by episode: each metric's
 //! difference with its 95% paired bootstrap interval, the exact McNemar test on success, and,
 //! when the second run has a last mile, what the last mile changed after the exploration STOP.
+//! Several B runs are replicates of one sampling agent (`aprr eval --action-seed S`): B's value on
+//! an episode is then their mean, McNemar is per replicate, and the replicates' spread is shown.
 
 use anyhow::{Context, Result};
 use aprr_eval::{
-    BOOTSTRAP_RESAMPLES, EpisodeResult, PairedDifference, match_episodes, mcnemar,
-    paired_bootstrap, read_results,
+    BOOTSTRAP_RESAMPLES, EpisodeResult, PairedDifference, RunManifest, match_replicates, mcnemar,
+    paired_bootstrap, read_results, replicate_spread,
 };
 use clap::Parser;
 use serde_json::json;
@@ -16,8 +18,10 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// The baseline run directory (A).
     a: PathBuf,
-    /// The run compared with it (B), on the same episodes.
-    b: PathBuf,
+    /// The run compared with it (B), on the same episodes; several: replicates of one sampling
+    /// agent with different `--action-seed`s, averaged per episode (on the episodes all hold).
+    #[arg(required = true)]
+    b: Vec<PathBuf>,
     /// One JSON object instead of the markdown table.
     #[arg(long)]
     json: bool,
@@ -49,47 +53,163 @@ fn results(dir: &Path) -> Result<Vec<EpisodeResult>> {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let (ra, rb) = (results(&a.a)?, results(&a.b)?);
-    let pairs = match_episodes(&ra, &rb)?;
-    let rows: Vec<(&str, PairedDifference)> = METRICS
+    let ra = results(&a.a)?;
+    let rb = a.b.iter().map(|d| results(d)).collect::<Result<Vec<_>>>()?;
+    if a.b.len() > 1 {
+        check_replicates(&a.b)?;
+    }
+    let rows = match_replicates(&ra, &rb)?;
+    let mean_of =
+        |f: Metric, bs: &[&EpisodeResult]| bs.iter().map(|r| f(r)).sum::<f64>() / bs.len() as f64;
+    let differences: Vec<(&str, PairedDifference)> = METRICS
         .iter()
         .map(|(name, f)| {
-            let x: Vec<f64> = pairs.iter().map(|(p, _)| f(p)).collect();
-            let y: Vec<f64> = pairs.iter().map(|(_, q)| f(q)).collect();
+            let x: Vec<f64> = rows.iter().map(|(p, _)| f(p)).collect();
+            let y: Vec<f64> = rows.iter().map(|(_, bs)| mean_of(*f, bs)).collect();
             (*name, paired_bootstrap(&x, &y))
         })
         .collect();
-    let success = |i: usize| {
-        pairs
-            .iter()
-            .map(|p| [p.0, p.1][i].metrics.success)
-            .collect::<Vec<_>>()
-    };
-    let test = mcnemar(&success(0), &success(1));
-    let last_mile = last_mile_changes(&pairs);
+    let a_success: Vec<bool> = rows.iter().map(|(p, _)| p.metrics.success).collect();
+    let tests: Vec<_> = (0..rb.len())
+        .map(|j| {
+            let b: Vec<bool> = rows.iter().map(|(_, bs)| bs[j].metrics.success).collect();
+            mcnemar(&a_success, &b)
+        })
+        .collect();
+    let last_mile: Vec<_> = (0..rb.len())
+        .map(|j| {
+            let pairs: Vec<_> = rows.iter().map(|(p, bs)| (*p, bs[j])).collect();
+            last_mile_changes(&pairs)
+        })
+        .collect();
+    let successes: Vec<Vec<bool>> = rows
+        .iter()
+        .map(|(_, bs)| bs.iter().map(|r| r.metrics.success).collect())
+        .collect();
+    let spread = (rb.len() > 1).then(|| replicate_spread(&successes));
     if a.json {
-        let metrics: serde_json::Map<String, serde_json::Value> = rows
+        let metrics: serde_json::Map<String, serde_json::Value> = differences
             .iter()
             .map(|(n, d)| (n.to_string(), json!(d)))
             .collect();
-        let out = json!({
-            "episodes": pairs.len(),
+        let mut out = json!({
+            "episodes": rows.len(),
             "resamples": BOOTSTRAP_RESAMPLES,
             "metrics": metrics,
-            "mcnemar": test,
-            "last_mile": last_mile,
+            "mcnemar": tests[0],
+            "last_mile": last_mile[0],
         });
+        if let Some(spread) = &spread {
+            out["replicates"] = json!(spread);
+            out["mcnemar"] = json!(tests);
+            out["last_mile"] = json!(last_mile);
+        }
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
+    let names: Vec<String> = a.b.iter().map(|d| d.display().to_string()).collect();
+    let b_name = match names.len() {
+        1 => names[0].clone(),
+        n => format!("the mean of {n} replicates ({})", names.join(", ")),
+    };
     println!(
-        "{} episodes in both; B = {}, A = {}; 95% paired bootstrap intervals ({BOOTSTRAP_RESAMPLES} resamples)\n",
-        pairs.len(),
-        a.b.display(),
+        "{} episodes in all runs; B = {b_name}, A = {}; 95% paired bootstrap intervals ({BOOTSTRAP_RESAMPLES} resamples)\n",
+        rows.len(),
         a.a.display()
     );
+    print_table(&differences);
+    for (j, test) in tests.iter().enumerate() {
+        let which = if tests.len() > 1 {
+            format!(" ({})", names[j])
+        } else {
+            String::new()
+        };
+        println!(
+            "\nMcNemar (exact){which}: {} episodes succeed only in A, {} only in B, p = {:.2e}",
+            test.only_a, test.only_b, test.p_value
+        );
+    }
+    if let Some(s) = &spread {
+        let rates: Vec<String> = s
+            .success_rate
+            .iter()
+            .map(|p| format!("{:.2}", 100.0 * p))
+            .collect();
+        println!(
+            "\nReplicates: SR {} (sd {:.2}); the replicates disagree on {} of {} episodes; the \
+             action stream's share of a run's outcome variance {:.2}",
+            rates.join(" / "),
+            100.0 * s.success_rate_sd,
+            s.split_episodes,
+            s.episodes,
+            s.within_share
+        );
+    }
+    for (j, lm) in last_mile.iter().enumerate() {
+        let Some(lm) = lm.as_object() else { continue };
+        let which = if names.len() > 1 {
+            format!(" ({})", names[j])
+        } else {
+            String::new()
+        };
+        println!(
+            "Last mile of B{which}: {} hand-overs ({} on confirmation); a STOP at the hand-over would \
+             have succeeded in {}; the last mile turned {} failures into successes and {} successes \
+             into failures",
+            lm["hand_overs"], lm["confirmed"], lm["success_at_hand_over"], lm["gained"], lm["lost"]
+        );
+    }
+    Ok(())
+}
+
+/// Replicates must be one agent on one set-up, each with its own action seed: their manifests
+/// may differ in `action_seed` alone.
+fn check_replicates(dirs: &[PathBuf]) -> Result<()> {
+    let manifests = dirs
+        .iter()
+        .map(|d| {
+            let path = d.join("run.json");
+            let text = std::fs::read_to_string(&path).with_context(|| {
+                format!(
+                    "reading {} (replicates are checked by their manifests)",
+                    path.display()
+                )
+            })?;
+            serde_json::from_str::<RunManifest>(&text)
+                .with_context(|| format!("{}: not a run manifest", path.display()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut seeds = std::collections::BTreeMap::new();
+    for (dir, m) in dirs.iter().zip(&manifests) {
+        let others: Vec<String> = manifests[0]
+            .differences(m)
+            .into_iter()
+            .filter(|d| !d.starts_with("action_seed "))
+            .collect();
+        anyhow::ensure!(
+            others.is_empty(),
+            "{} is not a replicate of {}: {} differ (replicates differ in --action-seed only)",
+            dir.display(),
+            dirs[0].display(),
+            others.join(", ")
+        );
+        let seed = m.action_seed.unwrap_or(0);
+        if let Some(first) = seeds.insert(seed, dir) {
+            anyhow::bail!(
+                "{} and {} have the same action seed ({seed}): the same episodes twice, not \
+                 replicates",
+                first.display(),
+                dir.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The markdown table of the differences (SR rows in percent).
+fn print_table(rows: &[(&str, PairedDifference)]) {
     println!("| metric | A | B | B - A | 95% interval |\n|---|---|---|---|---|");
-    for (name, d) in &rows {
+    for (name, d) in rows {
         let scale = if name.contains("SR") { 100.0 } else { 1.0 };
         println!(
             "| {name} | {:.4} | {:.4} | {:+.4} | [{:+.4}, {:+.4}] |",
@@ -100,19 +220,6 @@ pub fn run(a: Args) -> Result<()> {
             d.high * scale
         );
     }
-    println!(
-        "\nMcNemar (exact): {} episodes succeed only in A, {} only in B, p = {:.2e}",
-        test.only_a, test.only_b, test.p_value
-    );
-    if let Some(lm) = last_mile.as_object() {
-        println!(
-            "Last mile of B: {} hand-overs ({} on confirmation); a STOP at the hand-over would have \
-             succeeded in {}; the last mile turned {} failures into successes and {} successes \
-             into failures",
-            lm["hand_overs"], lm["confirmed"], lm["success_at_hand_over"], lm["gained"], lm["lost"]
-        );
-    }
-    Ok(())
 }
 
 /// What B's last mile changed: hand-overs, STOPs there that would have succeeded, and the

@@ -33,6 +33,12 @@ pub struct Args {
     /// `never-stop` (moves only).
     #[arg(long, default_value = "auto")]
     rl_actions: String,
+    /// Replicates of a sampling agent (RL*, APRR): the seed mixed into each episode's action
+    /// stream (0, the default, is the stream of the episode's goal, as always). Several runs
+    /// with different seeds on the same episodes go to `aprr compare BASE RUN RUN2 ...`, which
+    /// averages them per episode. Refused for an agent that draws nothing at random.
+    #[arg(long, default_value_t = 0)]
+    action_seed: u64,
     /// Perception.
     #[arg(long, value_enum, default_value = "gt")]
     perception: PerceptionMode,
@@ -239,6 +245,7 @@ pub fn prepare(a: Args) -> Result<Prepared> {
         },
         lambda: a.lambda.parse().map_err(anyhow::Error::msg)?,
         rl_actions: a.rl_actions.parse().map_err(anyhow::Error::msg)?,
+        action_seed: a.action_seed,
         perception: PerceptionConfig {
             mode,
             sim_detector: detector,

@@ -49,6 +49,10 @@ pub struct EvalConfig {
     pub checkpoint: PathBuf,
     /// How the RL agent picks its action from the policy's distribution.
     pub rl_actions: ActionSelection,
+    /// Replicates of a sampling agent (RL*, APRR): mixed into each episode's action stream; 0
+    /// (the default) is the stream of the episode's goal alone, as always. Refused for an agent
+    /// that draws nothing at random.
+    pub action_seed: u64,
     /// Perception.
     pub perception: PerceptionConfig,
     /// The simulator (its `episode.max_steps` is the step limit, 800 by default).
@@ -112,6 +116,7 @@ impl EvalConfig {
             rule: RuleConfig::default(),
             checkpoint: shipped_checkpoint(agent),
             rl_actions: ActionSelection::Auto,
+            action_seed: 0,
             perception,
             sim: SimConfig::default(),
             threads: 1,
@@ -196,6 +201,15 @@ pub(crate) fn rule_config(config: &EvalConfig) -> Option<RuleConfig> {
 }
 
 pub(crate) fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
+    let samples =
+        config.external.is_none() && matches!(config.agent, AgentKind::Rl | AgentKind::Aprr);
+    if config.action_seed != 0 && !samples {
+        return Err(EvalError::Invalid(format!(
+            "--action-seed {}: only RL* and APRR choose actions at random; this agent would \
+             give the same episodes with any seed",
+            config.action_seed
+        )));
+    }
     if let Some(external) = &config.external {
         return (external.make)();
     }
@@ -217,8 +231,9 @@ pub(crate) fn make_agent(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
             config.checkpoint.display()
         )));
     }
-    let agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
+    let mut agent = RlAgent::from_checkpoint(&config.checkpoint, config.rl_actions)
         .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    agent.set_action_seed(config.action_seed)?;
     Ok(Box::new(agent))
 }
 
@@ -234,13 +249,14 @@ fn make_aprr(config: &EvalConfig) -> EvalResult<Box<dyn Agent>> {
             config.checkpoint.display()
         )));
     }
-    let agent = AprrAgent::from_checkpoint(
+    let mut agent = AprrAgent::from_checkpoint(
         &config.checkpoint,
         config.rule.clone(),
         config.lambda,
         config.rl_actions,
     )
     .map_err(|e| EvalError::Invalid(e.to_string()))?;
+    agent.set_action_seed(config.action_seed)?;
     Ok(Box::new(agent))
 }
 

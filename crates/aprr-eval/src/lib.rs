@@ -9,6 +9,7 @@ mod error;
 mod evaluation;
 mod metrics;
 mod paired;
+mod replicates;
 mod report;
 mod run_episode;
 mod run_manifest;
@@ -29,6 +30,7 @@ pub use paired::{
     BOOTSTRAP_RESAMPLES, McNemar, MeanInterval, PairedDifference, bootstrap_mean, match_episodes,
     mcnemar, paired_bootstrap, percentile,
 };
+pub use replicates::{ReplicateSpread, match_replicates, replicate_spread};
 pub use report::{Summary, markdown_table, summarize};
 pub use run_episode::perception_seed;
 pub use run_episode::{

@@ -73,6 +73,10 @@ pub struct RunManifest {
     /// APRR's lambda (`learned`, or fixed for an ablation; absent for the other agents).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lambda: Option<String>,
+    /// The action seed of a replicate (RL*, APRR; absent for seed 0, the default, and in runs
+    /// written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_seed: Option<u64>,
     /// The binary that wrote the run (`aprr 0.1.0, git <commit>`); recorded, not compared.
     pub binary: String,
 }
@@ -176,6 +180,7 @@ impl RunManifest {
                 aprr_policy::LambdaMode::Fixed(v) => format!("fixed:{v}"),
                 aprr_policy::LambdaMode::VisitSwitch(k) => format!("visits:{k}"),
             }),
+            action_seed: (config.action_seed != 0).then_some(config.action_seed),
             binary: config.binary.clone(),
         })
     }
@@ -188,10 +193,14 @@ impl RunManifest {
             return vec!["manifest".into()];
         };
         let mut out = Vec::new();
-        for (key, va) in &a {
+        // Every key of either: a field one of them leaves out (`lambda`, `action_seed`) reads
+        // as null.
+        let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        for key in keys {
             if NOT_COMPARED.contains(&key.as_str()) || key.ends_with("_sha256") {
                 continue;
             }
+            let va = a.get(key).unwrap_or(&Value::Null);
             let vb = b.get(key).unwrap_or(&Value::Null);
             if va == vb {
                 continue;

@@ -188,8 +188,16 @@ fn validate(configs: &[EvalConfig], episodes: &[Episode]) -> EvalResult<()> {
 /// What decides a config's exploration, for comparison.
 fn exploration_of(c: &EvalConfig) -> String {
     format!(
-        "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {}",
-        c.agent, c.rule, c.checkpoint, c.rl_actions, c.perception, c.sim, c.lambda, c.threads
+        "{:?} {:?} {:?} {:?} {} {:?} {:?} {:?} {}",
+        c.agent,
+        c.rule,
+        c.checkpoint,
+        c.rl_actions,
+        c.action_seed,
+        c.perception,
+        c.sim,
+        c.lambda,
+        c.threads
     )
 }
 

@@ -13,7 +13,7 @@ use crate::held_driver::HeldDriver;
 use crate::mixture::{gated_distribution, mix, rule_distribution};
 use crate::net_config::ACTIONS;
 use crate::policy::Policy;
-use crate::rl_agent::{ActionSelection, RlAgent, choose};
+use crate::rl_agent::{ActionSelection, RlAgent, action_stream, check_action_seed, choose};
 use aprr_agent::{Agent, Percept, RuleAgent, RuleConfig};
 use aprr_map::SemanticMap;
 use aprr_types::{Action, Goal};
@@ -98,6 +98,8 @@ pub struct AprrAgent {
     lambda: LambdaMode,
     selection: ActionSelection,
     rng: ChaCha8Rng,
+    /// Mixed into every episode's random stream ([`AprrAgent::set_action_seed`]).
+    action_seed: u64,
     /// Who drives the current stretch (a held driver only).
     driver: HeldDriver,
     steps: u32,
@@ -161,6 +163,7 @@ impl AprrAgent {
             lambda,
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
+            action_seed: 0,
             driver: HeldDriver::default(),
             steps: 0,
             stats: Vec::new(),
@@ -190,6 +193,16 @@ impl AprrAgent {
         self.lambda = lambda;
         self.selection = selection;
         self.rng = ChaCha8Rng::seed_from_u64(seed);
+        Ok(())
+    }
+
+    /// Replicates: from the next episode on, the sampled actions come from a stream of the
+    /// episode's goal and `seed` (0, the default, keeps the goal's own stream; see
+    /// [`crate::action_stream`]).
+    /// A seed other than 0 with the argmax (which draws nothing) is refused.
+    pub fn set_action_seed(&mut self, seed: u64) -> PolicyResult<()> {
+        check_action_seed(seed, self.selection)?;
+        self.action_seed = seed;
         Ok(())
     }
 
@@ -318,7 +331,7 @@ impl Agent for AprrAgent {
         self.rule.reset(goal);
         let mut h = DefaultHasher::new();
         goal.hash(&mut h);
-        self.rng = ChaCha8Rng::seed_from_u64(h.finish() ^ 0xa9a9);
+        self.rng = ChaCha8Rng::seed_from_u64(h.finish() ^ 0xa9a9 ^ action_stream(self.action_seed));
         self.steps = 0;
         self.rules_only = false;
         self.trace = MixtureTrace::default();

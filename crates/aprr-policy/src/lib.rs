@@ -49,7 +49,7 @@ pub use net_config::{
 };
 pub use obs_batch::{ObsBatch, ObsSlot, StepHistory, detection_inputs, encode};
 pub use policy::{Policy, PolicyState, PolicyStep};
-pub use rl_agent::{ActionSelection, RlAgent, choose, sample_index};
+pub use rl_agent::{ActionSelection, RlAgent, action_stream, choose, sample_index};
 pub use stop_head::{MASK_STATS, StopHead, mask_stats};
 pub use target_range::{RANGE_INPUTS, range_inputs};
 pub use visit_stats::{STATS_AT_AGENT, STATS_PER_WINDOW, visit_stats_into, visit_stats_len};

@@ -16,6 +16,31 @@ use serde::{Deserialize, Serialize};
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 
+/// What an action seed adds to an episode's random stream: 0 for seed 0 (the goal's own
+/// stream, today's episodes bit for bit), a well-mixed word for any other (SplitMix64's
+/// finaliser of the seed).
+pub fn action_stream(seed: u64) -> u64 {
+    if seed == 0 {
+        return 0;
+    }
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Refuses an action seed other than 0 where `selection` draws nothing at random.
+pub(crate) fn check_action_seed(seed: u64, selection: ActionSelection) -> PolicyResult<()> {
+    if seed != 0 && !selection.samples() {
+        return Err(crate::PolicyError::Config(format!(
+            "--action-seed {seed}: the actions are chosen by {selection:?}, which draws nothing \
+             at random, so a seed would change nothing (pass --rl-actions sample, or leave \
+             --action-seed at 0)"
+        )));
+    }
+    Ok(())
+}
+
 /// How the agent turns the policy's distribution into an action.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -97,6 +122,15 @@ impl ActionSelection {
         matches!(self, Self::StopHead(_) | Self::GreedyStopHead(_))
     }
 
+    /// Whether the selection draws from the random stream (`greedy` and the greedy STOP rules
+    /// never do; `auto` resolves to a sampling one).
+    pub fn samples(self) -> bool {
+        !matches!(
+            self,
+            Self::Greedy | Self::GreedyStopAbove(_) | Self::GreedyStopHead(_)
+        )
+    }
+
     /// This selection with `auto` resolved: `with_head` for a network with a STOP head (`head`),
     /// else `without`.
     fn or_auto(self, head: bool, with_head: Self, without: Self) -> Self {
@@ -121,6 +155,9 @@ pub struct RlAgent {
     history: StepHistory,
     selection: ActionSelection,
     rng: ChaCha8Rng,
+    /// Mixed into every episode's random stream ([`RlAgent::set_action_seed`]; 0: the stream of
+    /// the goal alone).
+    action_seed: u64,
     distribution: [f32; 4],
     /// The STOP head's success probability at the last step (a network with a head).
     stop_prob: Option<f32>,
@@ -185,6 +222,7 @@ impl RlAgent {
             history: StepHistory::default(),
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
+            action_seed: 0,
             distribution: [0.25; 4],
             stop_prob: None,
             steps: 0,
@@ -193,6 +231,17 @@ impl RlAgent {
 }
 
 impl RlAgent {
+    /// Replicates: from the next episode on, the sampled actions come from a stream of the
+    /// episode's goal and `seed` (0, the default, is the goal's own stream, as always), so a
+    /// sampling policy can be evaluated with several independent streams on the same episodes.
+    /// A seed other than 0 for a selection that never samples is refused: it would change
+    /// nothing.
+    pub fn set_action_seed(&mut self, seed: u64) -> PolicyResult<()> {
+        check_action_seed(seed, self.selection)?;
+        self.action_seed = seed;
+        Ok(())
+    }
+
     /// The STOP head's success probability at the last step (`None` without a head).
     pub fn stop_head_probability(&self) -> Option<f32> {
         self.stop_prob
@@ -214,7 +263,7 @@ impl Agent for RlAgent {
         self.history = StepHistory::default();
         let mut h = DefaultHasher::new();
         goal.hash(&mut h);
-        self.rng = ChaCha8Rng::seed_from_u64(h.finish());
+        self.rng = ChaCha8Rng::seed_from_u64(h.finish() ^ action_stream(self.action_seed));
         self.steps = 0;
     }
 
@@ -353,6 +402,19 @@ pub fn sample_index(p: &[f32], u: f32) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Seed 0 adds nothing (today's streams); seeds 1-3 add distinct words (SplitMix64 of 1 is
+    /// 0x910a2dec89025cc1, its published first output).
+    #[test]
+    fn action_stream_zero_is_the_identity_and_others_differ() {
+        assert_eq!(action_stream(0), 0);
+        assert_eq!(action_stream(1), 0x910a_2dec_8902_5cc1);
+        let words: std::collections::BTreeSet<u64> = (1..4).map(action_stream).collect();
+        assert_eq!(words.len(), 3);
+        assert!(check_action_seed(7, ActionSelection::Greedy).is_err());
+        assert!(check_action_seed(0, ActionSelection::Greedy).is_ok());
+        assert!(check_action_seed(7, ActionSelection::StopHead(0.5)).is_ok());
+    }
 
     #[test]
     fn stop_when_likely_stops_only_when_stop_is_most_probable() {

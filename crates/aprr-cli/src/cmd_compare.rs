@@ -25,6 +25,10 @@ pub struct Args {
     /// One JSON object instead of the markdown table.
     #[arg(long)]
     json: bool,
+    /// Also draw the episodes counted by how many of B's runs succeed, by A's outcome (PNG or
+    /// SVG by the extension).
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 /// A metric's value for one episode.
@@ -87,6 +91,15 @@ pub fn run(a: Args) -> Result<()> {
         .map(|(_, bs)| bs.iter().map(|r| r.metrics.success).collect())
         .collect();
     let spread = (rb.len() > 1).then(|| replicate_spread(&successes));
+    if let Some(path) = &a.plot {
+        let b = match a.b.len() {
+            1 => a.b[0].display().to_string(),
+            n => format!("{} and {} more", a.b[0].display(), n - 1),
+        };
+        let names = (a.a.display().to_string(), b);
+        let figure = crate::replicate_plot::ReplicatePlot::new(&a_success, &successes, names);
+        aprr_plot::write_figure(path, &figure)?;
+    }
     if a.json {
         let metrics: serde_json::Map<String, serde_json::Value> = differences
             .iter()

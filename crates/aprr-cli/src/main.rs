@@ -22,6 +22,7 @@ mod cmd_reproduce;
 mod cmd_table;
 mod cmd_train;
 mod png;
+mod replicate_plot;
 mod scripted_walk;
 mod shipped;
 mod threads;

@@ -101,8 +101,19 @@ fn action_seeds_give_replicates_and_compare_averages_them() {
         one.to_str().unwrap(),
         two.to_str().unwrap(),
     );
-    let (ok, text) = aprr(&["compare", b, r0, r1, r2, "--json"]);
+    let plot = base.join("replicates.png");
+    let (ok, text) = aprr(&[
+        "compare",
+        b,
+        r0,
+        r1,
+        r2,
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
     assert!(ok, "{text}");
+    assert!(std::fs::metadata(&plot).unwrap().len() > 1000, "a picture");
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let steps = |d: &Path| -> Vec<f64> {
         episodes(d)

@@ -6,8 +6,8 @@
 
 use anyhow::{Context, Result};
 use aprr_eval::{
-    BOOTSTRAP_RESAMPLES, EpisodeResult, PairedDifference, RunManifest, match_replicates, mcnemar,
-    paired_bootstrap, read_results, replicate_spread,
+    BOOTSTRAP_RESAMPLES, EpisodeResult, McNemar, PairedDifference, ReplicateSpread, RunManifest,
+    match_replicates, mcnemar, paired_bootstrap, read_results, replicate_spread,
 };
 use clap::Parser;
 use serde_json::json;
@@ -56,6 +56,16 @@ fn results(dir: &Path) -> Result<Vec<EpisodeResult>> {
     read_results(&path).with_context(|| format!("reading {}", path.display()))
 }
 
+/// What `aprr compare` found: per metric B - A, McNemar and the last mile per B run, and the
+/// replicates' spread (several B runs).
+struct Comparison {
+    episodes: usize,
+    differences: Vec<(&'static str, PairedDifference)>,
+    tests: Vec<McNemar>,
+    last_mile: Vec<serde_json::Value>,
+    spread: Option<ReplicateSpread>,
+}
+
 pub fn run(a: Args) -> Result<()> {
     let ra = results(&a.a)?;
     let rb = a.b.iter().map(|d| results(d)).collect::<Result<Vec<_>>>()?;
@@ -63,34 +73,12 @@ pub fn run(a: Args) -> Result<()> {
         check_replicates(&a.b)?;
     }
     let rows = match_replicates(&ra, &rb)?;
-    let mean_of =
-        |f: Metric, bs: &[&EpisodeResult]| bs.iter().map(|r| f(r)).sum::<f64>() / bs.len() as f64;
-    let differences: Vec<(&str, PairedDifference)> = METRICS
-        .iter()
-        .map(|(name, f)| {
-            let x: Vec<f64> = rows.iter().map(|(p, _)| f(p)).collect();
-            let y: Vec<f64> = rows.iter().map(|(_, bs)| mean_of(*f, bs)).collect();
-            (*name, paired_bootstrap(&x, &y))
-        })
-        .collect();
     let a_success: Vec<bool> = rows.iter().map(|(p, _)| p.metrics.success).collect();
-    let tests: Vec<_> = (0..rb.len())
-        .map(|j| {
-            let b: Vec<bool> = rows.iter().map(|(_, bs)| bs[j].metrics.success).collect();
-            mcnemar(&a_success, &b)
-        })
-        .collect();
-    let last_mile: Vec<_> = (0..rb.len())
-        .map(|j| {
-            let pairs: Vec<_> = rows.iter().map(|(p, bs)| (*p, bs[j])).collect();
-            last_mile_changes(&pairs)
-        })
-        .collect();
     let successes: Vec<Vec<bool>> = rows
         .iter()
         .map(|(_, bs)| bs.iter().map(|r| r.metrics.success).collect())
         .collect();
-    let spread = (rb.len() > 1).then(|| replicate_spread(&successes));
+    let c = compare(&rows, &a_success, &successes);
     if let Some(path) = &a.plot {
         let b = match a.b.len() {
             1 => a.b[0].display().to_string(),
@@ -101,25 +89,77 @@ pub fn run(a: Args) -> Result<()> {
         aprr_plot::write_figure(path, &figure)?;
     }
     if a.json {
-        let metrics: serde_json::Map<String, serde_json::Value> = differences
-            .iter()
-            .map(|(n, d)| (n.to_string(), json!(d)))
-            .collect();
-        let mut out = json!({
-            "episodes": rows.len(),
-            "resamples": BOOTSTRAP_RESAMPLES,
-            "metrics": metrics,
-            "mcnemar": tests[0],
-            "last_mile": last_mile[0],
-        });
-        if let Some(spread) = &spread {
-            out["replicates"] = json!(spread);
-            out["mcnemar"] = json!(tests);
-            out["last_mile"] = json!(last_mile);
-        }
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        print_json(&c)
+    } else {
+        print_markdown(&a, &c);
+        Ok(())
     }
+}
+
+/// The comparison of A with B's runs on `rows` (A's record and B's, per episode).
+fn compare(
+    rows: &[(&EpisodeResult, Vec<&EpisodeResult>)],
+    a_success: &[bool],
+    successes: &[Vec<bool>],
+) -> Comparison {
+    let runs = rows[0].1.len();
+    let mean_of =
+        |f: Metric, bs: &[&EpisodeResult]| bs.iter().map(|r| f(r)).sum::<f64>() / bs.len() as f64;
+    let differences = METRICS
+        .iter()
+        .map(|(name, f)| {
+            let x: Vec<f64> = rows.iter().map(|(p, _)| f(p)).collect();
+            let y: Vec<f64> = rows.iter().map(|(_, bs)| mean_of(*f, bs)).collect();
+            (*name, paired_bootstrap(&x, &y))
+        })
+        .collect();
+    let tests = (0..runs)
+        .map(|j| {
+            let b: Vec<bool> = successes.iter().map(|s| s[j]).collect();
+            mcnemar(a_success, &b)
+        })
+        .collect();
+    let last_mile = (0..runs)
+        .map(|j| {
+            let pairs: Vec<_> = rows.iter().map(|(p, bs)| (*p, bs[j])).collect();
+            last_mile_changes(&pairs)
+        })
+        .collect();
+    Comparison {
+        episodes: rows.len(),
+        differences,
+        tests,
+        last_mile,
+        spread: (runs > 1).then(|| replicate_spread(successes)),
+    }
+}
+
+/// One JSON object; with replicates, `mcnemar` and `last_mile` are lists (one per replicate) and
+/// `replicates` holds their spread.
+fn print_json(c: &Comparison) -> Result<()> {
+    let metrics: serde_json::Map<String, serde_json::Value> = c
+        .differences
+        .iter()
+        .map(|(n, d)| (n.to_string(), json!(d)))
+        .collect();
+    let mut out = json!({
+        "episodes": c.episodes,
+        "resamples": BOOTSTRAP_RESAMPLES,
+        "metrics": metrics,
+        "mcnemar": c.tests[0],
+        "last_mile": c.last_mile[0],
+    });
+    if let Some(spread) = &c.spread {
+        out["replicates"] = json!(spread);
+        out["mcnemar"] = json!(c.tests);
+        out["last_mile"] = json!(c.last_mile);
+    }
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+/// The markdown table, McNemar per B run, the replicates' spread and the last mile's changes.
+fn print_markdown(a: &Args, c: &Comparison) {
     let names: Vec<String> = a.b.iter().map(|d| d.display().to_string()).collect();
     let b_name = match names.len() {
         1 => names[0].clone(),
@@ -127,22 +167,27 @@ pub fn run(a: Args) -> Result<()> {
     };
     println!(
         "{} episodes in all runs; B = {b_name}, A = {}; 95% paired bootstrap intervals ({BOOTSTRAP_RESAMPLES} resamples)\n",
-        rows.len(),
+        c.episodes,
         a.a.display()
     );
-    print_table(&differences);
-    for (j, test) in tests.iter().enumerate() {
-        let which = if tests.len() > 1 {
+    print_table(&c.differences);
+    let which = |j: usize| {
+        if names.len() > 1 {
             format!(" ({})", names[j])
         } else {
             String::new()
-        };
+        }
+    };
+    for (j, test) in c.tests.iter().enumerate() {
         println!(
-            "\nMcNemar (exact){which}: {} episodes succeed only in A, {} only in B, p = {:.2e}",
-            test.only_a, test.only_b, test.p_value
+            "\nMcNemar (exact){}: {} episodes succeed only in A, {} only in B, p = {:.2e}",
+            which(j),
+            test.only_a,
+            test.only_b,
+            test.p_value
         );
     }
-    if let Some(s) = &spread {
+    if let Some(s) = &c.spread {
         let rates: Vec<String> = s
             .success_rate
             .iter()
@@ -158,21 +203,20 @@ pub fn run(a: Args) -> Result<()> {
             s.within_share
         );
     }
-    for (j, lm) in last_mile.iter().enumerate() {
+    for (j, lm) in c.last_mile.iter().enumerate() {
         let Some(lm) = lm.as_object() else { continue };
-        let which = if names.len() > 1 {
-            format!(" ({})", names[j])
-        } else {
-            String::new()
-        };
         println!(
-            "Last mile of B{which}: {} hand-overs ({} on confirmation); a STOP at the hand-over would \
+            "Last mile of B{}: {} hand-overs ({} on confirmation); a STOP at the hand-over would \
              have succeeded in {}; the last mile turned {} failures into successes and {} successes \
              into failures",
-            lm["hand_overs"], lm["confirmed"], lm["success_at_hand_over"], lm["gained"], lm["lost"]
+            which(j),
+            lm["hand_overs"],
+            lm["confirmed"],
+            lm["success_at_hand_over"],
+            lm["gained"],
+            lm["lost"]
         );
     }
-    Ok(())
 }
 
 /// Replicates must be one agent on one set-up, each with its own action seed: their manifests

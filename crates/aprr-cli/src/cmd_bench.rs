@@ -83,6 +83,10 @@ struct SimArgs {
     /// Episode length before a reset (steps).
     #[arg(long, default_value_t = 200)]
     episode_steps: u32,
+    /// Render depth and instance ids only, no colour (what an evaluation or training with the
+    /// `gt` or simulated detector runs).
+    #[arg(long)]
+    no_rgb: bool,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -95,6 +99,7 @@ struct SimArgs {
 struct SimReport {
     steps_per_s: f64,
     resolution: String,
+    rgb: bool,
     threads: usize,
     envs_per_thread: usize,
     steps: u64,
@@ -153,6 +158,7 @@ fn bench_sim(a: SimArgs) -> Result<()> {
             .map(|t| {
                 let (library, cfg, episodes) = (library.clone(), cfg.clone(), &episodes);
                 let run = Run {
+                    rgb: !a.no_rgb,
                     steps: a.steps,
                     episode_steps: a.episode_steps,
                     envs: a.envs_per_thread,
@@ -177,6 +183,7 @@ fn bench_sim(a: SimArgs) -> Result<()> {
     let report = SimReport {
         steps_per_s: (a.steps * a.threads as u64) as f64 / wall,
         resolution: format!("{h}x{w}"),
+        rgb: !a.no_rgb,
         threads: a.threads,
         envs_per_thread: a.envs_per_thread,
         steps: a.steps * a.threads as u64,
@@ -189,8 +196,9 @@ fn bench_sim(a: SimArgs) -> Result<()> {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         println!(
-            "sim {}: {:.0} steps/s on {} thread(s) x {} environment(s) ({} steps, {} resets, {:.1} ms per reset, home + field {:.1} MB, peak RSS {:.0} MB)",
+            "sim {}{}: {:.0} steps/s on {} thread(s) x {} environment(s) ({} steps, {} resets, {:.1} ms per reset, home + field {:.1} MB, peak RSS {:.0} MB)",
             report.resolution,
+            if report.rgb { "" } else { " (no rgb)" },
             report.steps_per_s,
             report.threads,
             report.envs_per_thread,
@@ -207,6 +215,8 @@ fn bench_sim(a: SimArgs) -> Result<()> {
 /// What one bench thread runs.
 #[derive(Clone, Copy)]
 struct Run {
+    /// Observations carry colour.
+    rgb: bool,
     /// Steps in all, over its environments.
     steps: u64,
     /// Episode length before a reset.
@@ -234,7 +244,8 @@ fn worker(
     // Each environment with the steps left in its episode and its next list position.
     let mut envs: Vec<(Env, u32, usize)> = (0..run.envs)
         .map(|j| {
-            let env = Env::with_config(library.clone(), cfg.clone());
+            let mut env = Env::with_config(library.clone(), cfg.clone());
+            env.set_rgb(run.rgb);
             (env, 0, thread * run.envs + j)
         })
         .collect();

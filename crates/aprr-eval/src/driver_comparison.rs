@@ -122,7 +122,9 @@ pub fn compare_drivers(
             .map_init(
                 || -> EvalResult<_> {
                     let detector = make_perception(&config.perception)?;
-                    Ok((Env::new(library.clone()), detector, make()?))
+                    let mut env = Env::new(library.clone());
+                    env.set_rgb(detector.reads_rgb());
+                    Ok((env, detector, make()?))
                 },
                 |parts, episode| {
                     let (env, detector, agent) = parts

@@ -317,9 +317,12 @@ fn summarise(
 }
 
 /// A worker thread's environment, detector, exploration agent and one last mile per config.
+/// A worker's detector and exploration agent.
+type WorkerParts = (Box<dyn SimPerception>, Box<dyn Agent>);
+
 struct Worker {
     env: Env,
-    parts: EvalResult<(Box<dyn SimPerception>, Box<dyn Agent>)>,
+    parts: EvalResult<WorkerParts>,
     last_miles: Vec<Option<Box<dyn LastMile>>>,
 }
 
@@ -334,8 +337,10 @@ impl Worker {
             Ok(l) => (parts, l),
             Err(e) => (Err(e), Vec::new()),
         };
+        let mut env = Env::new(library.clone());
+        env.set_rgb(needs_rgb(configs, &parts));
         Self {
-            env: Env::new(library.clone()),
+            env,
             parts,
             last_miles,
         }
@@ -386,6 +391,14 @@ impl Worker {
         }
         Ok(results.into_iter().map(|(r, _)| r).collect())
     }
+}
+
+/// Whether anything in this pass reads the frames' colour: an image detector, an outside agent
+/// (it is handed the whole observation) or the pictures. Otherwise the simulator skips shading,
+/// which changes no episode (only `rgb` is left black).
+fn needs_rgb(configs: &[EvalConfig], parts: &EvalResult<WorkerParts>) -> bool {
+    let detector_reads = parts.as_ref().map_or(true, |(d, _)| d.reads_rgb());
+    detector_reads || configs.iter().any(|c| c.external.is_some() || c.viz > 0)
 }
 
 /// A bar on a terminal (hidden otherwise) over the pass's episodes.

@@ -96,4 +96,8 @@ impl SimPerception for GtDetector {
     fn fork(&self) -> Option<Box<dyn SimPerception>> {
         Some(Box::new(self.clone()))
     }
+
+    fn reads_rgb(&self) -> bool {
+        false
+    }
 }

@@ -30,7 +30,12 @@ impl PoseViewer {
         vocabulary: &Vocabulary,
     ) -> PerceptionResult<&Detections> {
         let camera = Camera::from_agent(camera, pose);
-        self.renderer.render(&home.scene, &camera, &mut self.frame);
+        if detector.reads_rgb() {
+            self.renderer.render(&home.scene, &camera, &mut self.frame);
+        } else {
+            self.renderer
+                .render_without_rgb(&home.scene, &camera, &mut self.frame);
+        }
         let truth = GroundTruth {
             instances: &self.frame.instances,
             scene: &home.scene,

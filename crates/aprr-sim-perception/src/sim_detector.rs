@@ -477,4 +477,8 @@ impl SimPerception for SimDetector {
     fn fork(&self) -> Option<Box<dyn SimPerception>> {
         Some(Box::new(self.clone()))
     }
+
+    fn reads_rgb(&self) -> bool {
+        false
+    }
 }

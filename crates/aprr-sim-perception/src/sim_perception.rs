@@ -56,6 +56,13 @@ pub trait SimPerception: Send {
     fn fork(&self) -> Option<Box<dyn SimPerception>> {
         None
     }
+
+    /// Whether `detect` reads the frame's colour (an image model does; the `gt` and simulated
+    /// detectors read only the instance ids and depth, so their simulator may skip shading:
+    /// `Env::set_rgb`).
+    fn reads_rgb(&self) -> bool {
+        true
+    }
 }
 
 /// An image detector (an ONNX model, say) in the simulator: it sees the frame, never the truth.

@@ -102,6 +102,8 @@ pub struct Env {
     frame: Frame,
     observation: Option<Observation>,
     running: Option<Running>,
+    /// Observations carry colour ([`Env::set_rgb`]).
+    rgb: bool,
 }
 
 impl Env {
@@ -122,7 +124,27 @@ impl Env {
             frame: Frame::default(),
             observation: None,
             running: None,
+            rgb: true,
         }
+    }
+
+    /// Whether observations carry colour (the default). Off, the renderer skips shading and every
+    /// observation's `rgb` is black (its size unchanged); depth, instance ids, poses and every
+    /// measurement are the same bit for bit. For consumers that never read colour: the `gt` and
+    /// simulated detectors, the agents and the policies.
+    pub fn set_rgb(&mut self, on: bool) {
+        if self.rgb && !on {
+            self.frame.rgb.data.fill(0);
+            if let Some(obs) = self.observation.as_mut() {
+                obs.rgb.data.fill(0);
+            }
+        }
+        self.rgb = on;
+    }
+
+    /// Whether observations carry colour ([`Env::set_rgb`]).
+    pub fn rgb(&self) -> bool {
+        self.rgb
     }
 
     /// The configuration in use.
@@ -321,8 +343,13 @@ impl Env {
             .as_mut()
             .expect("observe needs a running episode");
         let camera = Camera::from_agent(&self.config.camera, run.pose);
-        self.renderer
-            .render(&run.home.scene, &camera, &mut self.frame);
+        if self.rgb {
+            self.renderer
+                .render(&run.home.scene, &camera, &mut self.frame);
+        } else {
+            self.renderer
+                .render_without_rgb(&run.home.scene, &camera, &mut self.frame);
+        }
         let (forward, left, yaw) = run.episode.start.relative(&run.pose);
         let frame = &mut self.frame;
         let obs = self.observation.get_or_insert_with(|| Observation {

@@ -1,5 +1,7 @@
 //! Ray-cast renderer: depth (z-depth, m), RGB (category colour, Lambert shading, per-instance texture)
-//! and instance ids for any resolution.
+//! and instance ids for any resolution. Shading is the only work RGB alone needs (about a third
+//! of a frame's time): [`Renderer::render_without_rgb`] skips it for consumers that read depth
+//! and instance ids only.
 //!
 //! All primary rays share the camera origin, so instead of a world-space acceleration structure the
 //! renderer projects every solid's bounding box to the screen once per frame, sorts the solids by
@@ -99,6 +101,16 @@ impl Renderer {
 
     /// Renders `scene` from `camera` into `frame` (resized if needed).
     pub fn render(&mut self, scene: &Scene, camera: &Camera, frame: &mut Frame) {
+        self.render_frame(scene, camera, frame, true);
+    }
+
+    /// As [`Renderer::render`], leaving `frame.rgb` as it was: depth and instance ids are the
+    /// same bit for bit, at the cost of the rays alone.
+    pub fn render_without_rgb(&mut self, scene: &Scene, camera: &Camera, frame: &mut Frame) {
+        self.render_frame(scene, camera, frame, false);
+    }
+
+    fn render_frame(&mut self, scene: &Scene, camera: &Camera, frame: &mut Frame, rgb: bool) {
         let (h, w) = (camera.height, camera.width);
         if frame.depth.height != h || frame.depth.width != w {
             *frame = Frame::new(h, w);
@@ -113,7 +125,7 @@ impl Renderer {
                     self.tile_start[tile] as usize,
                     self.tile_start[tile + 1] as usize,
                 );
-                self.render_tile(scene, camera, frame, (tx, ty), a..b);
+                self.render_tile(scene, camera, frame, (tx, ty), a..b, rgb);
             }
         }
     }
@@ -285,6 +297,7 @@ impl Renderer {
         frame: &mut Frame,
         (tx, ty): (usize, usize),
         items: std::ops::Range<usize>,
+        rgb: bool,
     ) {
         let list = &self.tile_items[items];
         let w = camera.width;
@@ -294,7 +307,11 @@ impl Renderer {
                 let dc = self.dirs[p];
                 let d = camera.to_world(dc);
                 let hit = self.trace(scene, camera.origin, d, list);
-                self.write_pixel(scene, camera, frame, p, d, dc.z, hit);
+                if rgb {
+                    self.write_pixel(scene, camera, frame, p, d, dc.z, hit);
+                } else {
+                    write_depth_and_id(scene, camera, frame, p, dc.z, hit);
+                }
             }
         }
     }
@@ -365,6 +382,28 @@ impl Renderer {
         let rgb = shade(scene, id, point, normal, d);
         frame.rgb.data[3 * p..3 * p + 3].copy_from_slice(&rgb);
     }
+}
+
+/// The depth and instance id of pixel `p` (what [`Renderer::write_pixel`] writes besides colour).
+#[inline(always)]
+fn write_depth_and_id(
+    scene: &Scene,
+    camera: &Camera,
+    frame: &mut Frame,
+    p: usize,
+    dz: f32,
+    hit: Hit,
+) {
+    let (depth, id) = match hit.solid {
+        NO_HIT => (0.0, InstanceId::NONE),
+        FLOOR_HIT => ((hit.t * dz).min(camera.max_depth), Scene::FLOOR),
+        s => (
+            (hit.t * dz).min(camera.max_depth),
+            scene.solids[s as usize].instance,
+        ),
+    };
+    frame.depth.data[p] = depth;
+    frame.instances.data[p] = id;
 }
 
 /// Lambert shading with a key light and a head light, times a per-instance checker texture.

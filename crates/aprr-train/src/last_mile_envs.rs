@@ -189,9 +189,10 @@ fn gather_stops(shared: &Shared, c: &Components, n: u32) -> TrainResult<Vec<Stop
 fn rule_stop(shared: &Shared, c: &Components, k: u64) -> TrainResult<Option<StopStart>> {
     let prepared = shared.prepared(k)?;
     let goal = prepared.episode.goal;
-    let mut env = Env::new(shared.library.clone());
-    env.reset_prepared(prepared)?;
     let mut detector = make_perception(&c.perception)?;
+    let mut env = Env::new(shared.library.clone());
+    env.set_rgb(detector.reads_rgb());
+    env.reset_prepared(prepared)?;
     detector.reset(start_seed(k));
     let mut agent = RuleAgent::new(c.rule.clone())?;
     agent.reset(goal);
@@ -264,9 +265,13 @@ impl Slot {
         start: u64,
         expert: bool,
     ) -> TrainResult<Self> {
+        let detector = make_perception(&c.perception)?;
+        // Nothing in training reads colour unless the detector does: no shading then.
+        let mut env = Env::new(library.clone());
+        env.set_rgb(detector.reads_rgb());
         Ok(Self {
-            env: Env::new(library.clone()),
-            detector: make_perception(&c.perception)?,
+            env,
+            detector,
             map: if net.map_size > 0 {
                 Some(SemanticMap::new(c.map.clone())?)
             } else {

@@ -140,8 +140,11 @@ impl ObjectNavEnvs {
             } else {
                 None
             };
+            // Nothing in training reads colour unless the detector does: no shading then.
+            let mut env = Env::new(library.clone());
+            env.set_rgb(detector.reads_rgb());
             slots.push(Slot {
-                env: Env::new(library.clone()),
+                env,
                 detector,
                 map,
                 fields: MapFields::default(),

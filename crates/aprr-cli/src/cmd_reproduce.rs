@@ -27,9 +27,13 @@ pub struct Args {
     tables: Vec<u8>,
     /// Only these rows (keys, comma-separated: fbe, polo, uniteam, kuzhum, rule, rule-lm, rl,
     /// rl-lm, aprr, aprr-conf0.3, aprr-alpha30, aprr-explore, aprr-lambda1, rule-conf0.3,
-    /// rule-lm-alpha30, rule-greedy-lm).
-    #[arg(long, value_delimiter = ',')]
+    /// rule-lm-alpha30, rule-greedy-lm). Default: every row of the tables but those on request
+    /// (aprr-lambda1), which the tables then list as such.
+    #[arg(long, value_delimiter = ',', conflicts_with = "all_rows")]
     rows: Option<Vec<String>>,
+    /// Every row of the tables, those on request included.
+    #[arg(long)]
+    all_rows: bool,
     /// Output directory: `runs/<row>-<gt|det>/` per row, and the tables.
     #[arg(long)]
     out: PathBuf,
@@ -58,7 +62,20 @@ pub struct Args {
     update_results: Option<PathBuf>,
 }
 
-/// The rows of `a`, in the catalogue's order.
+/// Whether `row` (selected) runs: a row on request only when named or with `--all-rows`.
+fn requested(a: &Args, row: &Row) -> bool {
+    !row.on_request || a.all_rows || a.rows.iter().flatten().any(|k| k == row.key)
+}
+
+/// Why a row on request did not run.
+fn on_request_note(row: &Row) -> String {
+    format!(
+        "on request (`--rows ...,{}` or `--all-rows`): an ablation of ours, not a row of the paper",
+        row.key
+    )
+}
+
+/// The rows of `a`, in the catalogue's order (those on request that will not run included).
 fn selected_rows(a: &Args) -> Result<Vec<&'static Row>> {
     for t in &a.tables {
         anyhow::ensure!(
@@ -190,6 +207,27 @@ fn groups(jobs: &[(&Row, PerceptionMode)]) -> Vec<Vec<usize>> {
 /// depend on the thread count, and no worker idles at the end of a group while another group
 /// waits), printing a line per row as its group finishes. Returns the outcomes in the jobs'
 /// order.
+/// [`run_jobs`] on the jobs whose rows run ([`requested`]); the others' outcome says they are on
+/// request.
+fn run_requested_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
+    let to_run: Vec<_> = jobs
+        .iter()
+        .copied()
+        .filter(|(r, _)| requested(a, r))
+        .collect();
+    let mut ran = run_jobs(a, &to_run)?.into_iter();
+    let mut outcomes = Vec::with_capacity(jobs.len());
+    for (row, _) in jobs {
+        outcomes.push(if requested(a, row) {
+            ran.next().expect("one outcome per job run")
+        } else {
+            println!("{}: {}", row.name, on_request_note(row));
+            (Err(on_request_note(row)), 0.0)
+        });
+    }
+    Ok(outcomes)
+}
+
 fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
     let groups = groups(jobs);
     let workers = a.threads.clamp(1, groups.len().max(1));
@@ -349,7 +387,7 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .flat_map(|r| r.modes.iter().map(move |m| (*r, *m)))
         .collect();
-    let finished = run_jobs(&a, &jobs)?;
+    let finished = run_requested_jobs(&a, &jobs)?;
     let run_dir_of = |&(row, mode): &(&Row, PerceptionMode)| format!("runs/{}", row.run_name(mode));
     let mut shared_with = vec![Vec::new(); jobs.len()];
     for members in groups(&jobs) {
@@ -539,6 +577,37 @@ mod tests {
         );
         let line = describe(&Err(unavailable(&missing).unwrap()));
         assert_eq!(line, "not available: its agent is not built yet");
+    }
+
+    /// The lambda-1 ablation runs only when named or with `--all-rows`; it is still selected (so
+    /// the tables list it, as on request); every other row runs by default.
+    #[test]
+    fn a_row_on_request_runs_only_when_asked_for() {
+        let args = |extra: &[&str]| {
+            let mut v = vec!["reproduce", "--out", "x"];
+            v.extend_from_slice(extra);
+            Args::try_parse_from(v).unwrap()
+        };
+        let lambda1 = row_by_key("aprr-lambda1").unwrap();
+        let by_default = args(&[]);
+        let selected = selected_rows(&by_default).unwrap();
+        assert!(selected.iter().any(|r| r.key == lambda1.key));
+        for r in ROWS {
+            assert_eq!(requested(&by_default, r), !r.on_request, "{}", r.key);
+        }
+        assert_eq!(
+            ROWS.iter().filter(|r| r.on_request).count(),
+            1,
+            "only lambda 1 is on request"
+        );
+        assert!(requested(&args(&["--rows", "rule,aprr-lambda1"]), lambda1));
+        assert!(!requested(&args(&["--rows", "rule"]), lambda1));
+        assert!(requested(&args(&["--all-rows"]), lambda1));
+        assert!(
+            Args::try_parse_from(["reproduce", "--out", "x", "--all-rows", "--rows", "rule"])
+                .is_err()
+        );
+        assert!(describe(&Err(on_request_note(lambda1))).contains("--rows ...,aprr-lambda1"));
     }
 
     /// Rows that differ only in the last mile share a pass, in each mode apart; the threshold,

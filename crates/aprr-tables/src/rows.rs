@@ -53,6 +53,10 @@ pub struct Row {
     /// A row of ours, not in the paper (a control the paper's claims need while its own row is
     /// missing, or a baseline a reviewer asks for).
     pub ours: bool,
+    /// Run only when asked for (`aprr reproduce --rows KEY` or `--all-rows`): an ablation of ours
+    /// that no claim of the paper's needs and that shares no exploration, so it would add its
+    /// whole cost. Otherwise the tables list it as on request.
+    pub on_request: bool,
 }
 
 const GT: PerceptionMode = PerceptionMode::Gt;
@@ -93,6 +97,7 @@ const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Ro
         modes: BOTH,
         retrain: None,
         ours: false,
+        on_request: false,
     }
 }
 
@@ -290,6 +295,7 @@ pub const ROWS: &[Row] = &[
         ],
         needs: &[APRR_EXPLORE],
         ours: true,
+        on_request: true,
         ..row("aprr-lambda1", "APRR, lambda = 1 (the policy alone)", &[1])
     },
     Row {

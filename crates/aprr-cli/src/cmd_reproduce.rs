@@ -27,7 +27,7 @@ pub struct Args {
     tables: Vec<u8>,
     /// Only these rows (keys, comma-separated: fbe, polo, uniteam, kuzhum, rule, rule-lm, rl,
     /// rl-lm, aprr, aprr-conf0.3, aprr-alpha30, aprr-explore, aprr-lambda1, rule-conf0.3,
-    /// rule-lm-alpha30, rule-greedy-lm). Default: every row of the tables but those on request
+    /// rule-lm-alpha30, rule-greedy-lm, fbe-lm). Default: every row of the tables but those on request
     /// (aprr-lambda1), which the tables then list as such.
     #[arg(long, value_delimiter = ',', conflicts_with = "all_rows")]
     rows: Option<Vec<String>>,
@@ -637,6 +637,7 @@ mod tests {
             &["rule-det", "rule-lm-det", "rule-greedy-lm-det"]
         );
         assert_eq!(group_of("rl-det"), &["rl-det", "rl-lm-det"]);
+        assert_eq!(group_of("fbe-gt"), &["fbe-gt", "fbe-lm-gt"]);
         assert_eq!(
             group_of("aprr-gt"),
             &["aprr-gt", "aprr-alpha30-gt", "aprr-explore-gt"]

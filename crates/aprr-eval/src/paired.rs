@@ -3,7 +3,7 @@
 //! asks of "B beats A on these 400 episodes").
 
 use crate::episode_result::EpisodeResult;
-use crate::error::{EvalError, EvalResult};
+use crate::error::EvalResult;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -130,19 +130,8 @@ pub fn match_episodes<'a>(
     a: &'a [EpisodeResult],
     b: &'a [EpisodeResult],
 ) -> EvalResult<Vec<(&'a EpisodeResult, &'a EpisodeResult)>> {
-    let by_id: std::collections::BTreeMap<u32, &EpisodeResult> =
-        b.iter().map(|r| (r.episode, r)).collect();
-    let mut pairs: Vec<_> = a
-        .iter()
-        .filter_map(|r| by_id.get(&r.episode).map(|s| (r, *s)))
-        .collect();
-    pairs.sort_by_key(|(r, _)| r.episode);
-    if pairs.is_empty() {
-        return Err(EvalError::Invalid(
-            "the two runs share no episodes: a paired comparison needs the same episodes".into(),
-        ));
-    }
-    Ok(pairs)
+    let rows = crate::replicates::match_runs(a, &[b])?;
+    Ok(rows.into_iter().map(|(r, bs)| (r, bs[0])).collect())
 }
 
 #[cfg(test)]

@@ -22,7 +22,17 @@ pub fn match_replicates<'a>(
             "no run to compare with the baseline".into(),
         ));
     }
-    let by_id: Vec<BTreeMap<u32, &EpisodeResult>> = replicates
+    let runs: Vec<&[EpisodeResult]> = replicates.iter().map(Vec::as_slice).collect();
+    match_runs(a, &runs)
+}
+
+/// The records of `a` and of each of `others` on the episodes all of them hold, in id order
+/// (`others` in the order given); an error when there is none.
+pub(crate) fn match_runs<'a>(
+    a: &'a [EpisodeResult],
+    others: &[&'a [EpisodeResult]],
+) -> EvalResult<Vec<(&'a EpisodeResult, Vec<&'a EpisodeResult>)>> {
+    let by_id: Vec<BTreeMap<u32, &EpisodeResult>> = others
         .iter()
         .map(|run| run.iter().map(|r| (r.episode, r)).collect())
         .collect();

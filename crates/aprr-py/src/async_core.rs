@@ -78,7 +78,7 @@ pub struct AsyncCore {
 #[pymethods]
 impl AsyncCore {
     #[new]
-    #[pyo3(signature = (num_envs, batch_size, split, resolution, perception, seed, episodes_file=None, threads=None, privileged=false))]
+    #[pyo3(signature = (num_envs, batch_size, split, resolution, perception, seed, episodes_file=None, threads=None, privileged=false, rgb=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -90,10 +90,18 @@ impl AsyncCore {
         episodes_file: Option<PathBuf>,
         threads: Option<usize>,
         privileged: bool,
+        rgb: bool,
     ) -> PyResult<Self> {
         let (shared, masks, workers) = guarded(|| {
-            let (envs, masks) =
-                build_envs(num_envs, split, resolution, perception, seed, episodes_file)?;
+            let (envs, masks) = build_envs(
+                num_envs,
+                split,
+                resolution,
+                perception,
+                seed,
+                episodes_file,
+                rgb,
+            )?;
             check_count("batch_size", batch_size, num_envs)?;
             let threads = thread_count(threads, num_envs)?;
             let (h, w) = resolution;

@@ -115,8 +115,8 @@ pub fn parse_actions(actions: &[i64], n: usize) -> AprrPyResult<Vec<Action>> {
 }
 
 /// The environments of a vector environment (arguments as Python gives them, checked):
-/// environment `i` of `num_envs` plays positions `i, i + num_envs, ...` of its stream. Also
-/// says whether they perceive (their observations hold the goal masks).
+/// environment `i` of `num_envs` plays positions `i, i + num_envs, ...` of its stream, with
+/// colour when `rgb`. Also says whether they perceive (their observations hold the goal masks).
 pub fn build_envs(
     num_envs: usize,
     split: &str,
@@ -124,6 +124,7 @@ pub fn build_envs(
     perception: Option<&str>,
     seed: u64,
     episodes_file: Option<PathBuf>,
+    rgb: bool,
 ) -> AprrPyResult<(Vec<SimEnv>, bool)> {
     check_count("num_envs", num_envs, MAX_ENVS)?;
     let split = parse_split(split)?;
@@ -137,7 +138,7 @@ pub fn build_envs(
     let envs = (0..n)
         .map(|i| {
             let stream = EpisodeStream::new(&library, split, listed.clone(), seed, i, n)?;
-            SimEnv::new(library.clone(), sim.clone(), mode, stream)
+            SimEnv::new(library.clone(), sim.clone(), mode, stream, rgb)
         })
         .collect::<AprrPyResult<Vec<_>>>()?;
     Ok((envs, mode.is_some()))

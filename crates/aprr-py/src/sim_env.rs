@@ -44,18 +44,31 @@ pub struct SimEnv {
 }
 
 impl SimEnv {
-    /// An environment rendering with `sim`'s camera, perceiving with `mode` (`None`: no masks).
+    /// An environment rendering with `sim`'s camera, perceiving with `mode` (`None`: no masks);
+    /// without colour (`rgb` false: no shading, the observation's `rgb` all zeros) unless its
+    /// detector reads colour, which is refused.
     pub fn new(
         library: Arc<HomeLibrary>,
         sim: SimConfig,
         mode: Option<PerceptionMode>,
         stream: EpisodeStream,
+        rgb: bool,
     ) -> AprrPyResult<Self> {
         let perception = mode
             .map(|m| make_perception(&PerceptionConfig::of_mode(m)))
             .transpose()?;
+        if let (false, Some(p), Some(m)) = (rgb, &perception, mode)
+            && p.reads_rgb()
+        {
+            return Err(AprrPyError::Invalid(format!(
+                "rgb=False: the {} perception reads the colour frames",
+                m.name()
+            )));
+        }
+        let mut env = Env::with_config(library.clone(), sim);
+        env.set_rgb(rgb);
         Ok(Self {
-            env: Env::with_config(library.clone(), sim),
+            env,
             library,
             perception,
             stream,

@@ -34,7 +34,7 @@ pub struct VecCore {
 #[pymethods]
 impl VecCore {
     #[new]
-    #[pyo3(signature = (num_envs, split, resolution, perception, seed, episodes_file=None, threads=None, privileged=false, batched=true, autoreset=true))]
+    #[pyo3(signature = (num_envs, split, resolution, perception, seed, episodes_file=None, threads=None, privileged=false, batched=true, autoreset=true, rgb=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -47,10 +47,18 @@ impl VecCore {
         privileged: bool,
         batched: bool,
         autoreset: bool,
+        rgb: bool,
     ) -> PyResult<Self> {
         let core = guarded(|| {
-            let (envs, masks) =
-                build_envs(num_envs, split, resolution, perception, seed, episodes_file)?;
+            let (envs, masks) = build_envs(
+                num_envs,
+                split,
+                resolution,
+                perception,
+                seed,
+                episodes_file,
+                rgb,
+            )?;
             let threads = thread_count(threads, num_envs)?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

@@ -45,6 +45,24 @@ def test_the_same_seed_gives_the_same_observation_arrays():
     assert not np.array_equal(a[0]["rgb"], c[0]["rgb"]), "another seed, another episode"
 
 
+def test_without_colour_only_the_rgb_frames_change():
+    actions = [1, 1, 2, 1, 3, 1, 1, 2, 2, 1] * 2
+    a = _rollout(aprr.ObjectNavEnv(perception="sim-detector", seed=3), actions, seed=3)
+    b = _rollout(aprr.ObjectNavEnv(perception="sim-detector", seed=3, rgb=False), actions, seed=3)
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        assert x.keys() == y.keys() and x["rgb"].shape == y["rgb"].shape
+        assert x["rgb"].any() and not y["rgb"].any()
+        for k in x:
+            if k != "rgb":
+                np.testing.assert_array_equal(x[k], y[k], err_msg=k)
+    with pytest.raises(ValueError, match="needs rgb=True"):
+        aprr.ObjectNavEnv(rgb=False, render_mode="rgb_array")
+    vec = aprr.VecObjectNavEnv(2, perception="gt", rgb=False)
+    obs, _ = vec.reset(seed=1)
+    assert obs["rgb"].shape == (2, 160, 120, 3) and not obs["rgb"].any()
+
+
 def test_stop_ends_the_episode_with_its_metrics():
     env = aprr.ObjectNavEnv(split="val", perception="gt")
     env.reset()

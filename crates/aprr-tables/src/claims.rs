@@ -27,7 +27,8 @@ pub struct Claim {
     pub metric: ClaimMetric,
     /// `>` (true) or `>=` (false).
     pub strict: bool,
-    /// A check of ours on our own rows, standing in for a paper row we lack.
+    /// A check of ours on our own rows: standing in for a paper row we lack, or the paper's
+    /// relation on another agent of ours (the last mile after FBE).
     pub ours: bool,
 }
 
@@ -100,6 +101,22 @@ pub const CLAIMS: &[Claim] = &[
     claim("L-M raises RL*'s SR", ("rl-lm", DET), ("rl", DET), Sr),
     claim("L-M raises RL*'s PIC", ("rl-lm", GT), ("rl", GT), Pic),
     claim("L-M raises RL*'s PIC", ("rl-lm", DET), ("rl", DET), Pic),
+    Claim {
+        ours: true,
+        ..claim("L-M raises FBE's SR", ("fbe-lm", GT), ("fbe", GT), Sr)
+    },
+    Claim {
+        ours: true,
+        ..claim("L-M raises FBE's SR", ("fbe-lm", DET), ("fbe", DET), Sr)
+    },
+    Claim {
+        ours: true,
+        ..claim("L-M raises FBE's PIC", ("fbe-lm", GT), ("fbe", GT), Pic)
+    },
+    Claim {
+        ours: true,
+        ..claim("L-M raises FBE's PIC", ("fbe-lm", DET), ("fbe", DET), Pic)
+    },
     claim("GT > detector (Rule*, SR)", ("rule", GT), ("rule", DET), Sr),
     claim("GT > detector (RL*, SR)", ("rl", GT), ("rl", DET), Sr),
     claim("GT > detector (APRR, SR)", ("aprr", GT), ("aprr", DET), Sr),

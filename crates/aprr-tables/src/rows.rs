@@ -327,6 +327,22 @@ pub const ROWS: &[Row] = &[
         ours: true,
         ..row("rule-greedy-lm", "Rule* + greedy L-M", &[2])
     },
+    Row {
+        eval_args: &[
+            "--agent",
+            "fbe",
+            "--last-mile",
+            "learned",
+            "--last-mile-checkpoint",
+            LAST_MILE,
+            "--last-mile-actions",
+            LAST_MILE_ACTIONS,
+        ],
+        needs: &[LAST_MILE],
+        retrain: LAST_MILE_TRAINING,
+        ours: true,
+        ..row("fbe-lm", "FBE + L-M", &[2])
+    },
 ];
 
 impl Row {

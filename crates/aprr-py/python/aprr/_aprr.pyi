@@ -22,6 +22,7 @@ class VecCore:
         privileged: bool = False,
         batched: bool = True,
         autoreset: bool = True,
+        rgb: bool = True,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...
@@ -46,6 +47,7 @@ class AsyncCore:
         episodes_file: Optional[str] = None,
         threads: Optional[int] = None,
         privileged: bool = False,
+        rgb: bool = True,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...

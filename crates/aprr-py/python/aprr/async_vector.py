@@ -44,6 +44,7 @@ class AsyncVecObjectNavEnv:
         episodes_file: Optional[str] = None,
         threads: Optional[int] = None,
         privileged: bool = False,
+        rgb: bool = True,
     ) -> None:
         self.num_envs = int(num_envs)
         self.batch_size = self.num_envs if batch_size is None else int(batch_size)
@@ -57,6 +58,7 @@ class AsyncVecObjectNavEnv:
             episodes_file,
             threads,
             privileged,
+            rgb=rgb,
         )
         self.single_observation_space = observation_space(resolution, perception)
         self.single_action_space = spaces.Discrete(len(ACTIONS))

@@ -50,6 +50,9 @@ class ObjectNavEnv(gymnasium.Env):
         episodes_file: a JSON episode file (``aprr episodes --save``) to play instead.
         privileged: put the simulator's privileged values in ``info["privileged"]`` every step
             (for reward shaping; never give them to a policy).
+        rgb: render colour (the default). ``False`` skips shading, which makes the simulator
+            about 2.5 times faster: ``obs["rgb"]`` is then all zeros, and depth, the masks and
+            every metric are the same as with colour.
 
     The reward is 1.0 on a successful STOP and 0 otherwise; ``terminated`` means STOP,
     ``truncated`` the 800-step limit; ``info`` holds the episode id at the start and the
@@ -68,7 +71,10 @@ class ObjectNavEnv(gymnasium.Env):
         episodes_file: Optional[str] = None,
         privileged: bool = False,
         render_mode: Optional[str] = None,
+        rgb: bool = True,
     ) -> None:
+        if render_mode == "rgb_array" and not rgb:
+            raise ValueError("render_mode='rgb_array' shows the colour frames: it needs rgb=True")
         self._core = VecCore(
             1,
             split,
@@ -80,6 +86,7 @@ class ObjectNavEnv(gymnasium.Env):
             privileged,
             batched=False,
             autoreset=False,
+            rgb=rgb,
         )
         self.render_mode = render_mode
         self.observation_space = observation_space(resolution, perception)

@@ -33,6 +33,7 @@ class VecObjectNavEnv(VectorEnv):
         episodes_file: Optional[str] = None,
         threads: Optional[int] = None,
         privileged: bool = False,
+        rgb: bool = True,
     ) -> None:
         self._core = VecCore(
             int(num_envs),
@@ -45,6 +46,7 @@ class VecObjectNavEnv(VectorEnv):
             privileged,
             batched=True,
             autoreset=True,
+            rgb=rgb,
         )
         self.num_envs = int(num_envs)
         self.single_observation_space = observation_space(resolution, perception)

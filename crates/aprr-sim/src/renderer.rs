@@ -1,7 +1,7 @@
 //! Ray-cast renderer: depth (z-depth, m), RGB (category colour, Lambert shading, per-instance texture)
-//! and instance ids for any resolution. Shading is the only work RGB alone needs (about a third
-//! of a frame's time): [`Renderer::render_without_rgb`] skips it for consumers that read depth
-//! and instance ids only.
+//! and instance ids for any resolution. Shading is the only work RGB alone needs (about 60% of a
+//! simulator step at 160x120, docs/BENCHMARKS.md): [`Renderer::render_without_rgb`] skips it for
+//! consumers that read depth and instance ids only.
 //!
 //! All primary rays share the camera origin, so instead of a world-space acceleration structure the
 //! renderer projects every solid's bounding box to the screen once per frame, sorts the solids by

@@ -11,6 +11,7 @@ use aprr_types::Split;
 use clap::Parser;
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Arguments of `aprr eval`.
 #[derive(Parser)]
@@ -144,7 +145,7 @@ const MAX_TRAIN_EPISODES: usize = 100_000;
 
 pub fn run(a: Args) -> Result<()> {
     let out = a.out.clone();
-    let p = prepare(a)?;
+    let p = prepare(a, None)?;
     let summary = evaluate(&p.config, p.split.name(), &p.episodes)?;
     print!("{}", markdown_table(std::slice::from_ref(&summary)));
     println!(
@@ -156,7 +157,10 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 /// Checks the arguments, reads the configs and the episodes, and creates the output directory.
-pub fn prepare(a: Args) -> Result<Prepared> {
+/// The homes come from `homes` when it was built from the run's simulator config (a caller
+/// preparing several runs passes one library), else from a new library; either way the
+/// evaluation reuses them.
+pub fn prepare(a: Args, homes: Option<&Arc<HomeLibrary>>) -> Result<Prepared> {
     let (agent, mode) = (a.agent, a.perception);
     anyhow::ensure!(a.episodes != Some(0), "--episodes must be at least 1");
     anyhow::ensure!(a.max_steps != Some(0), "--max-steps must be at least 1");
@@ -179,7 +183,10 @@ pub fn prepare(a: Args) -> Result<Prepared> {
     std::fs::write(&probe, b"")
         .with_context(|| format!("the output directory {} is not writable", a.out.display()))?;
     std::fs::remove_file(&probe).ok();
-    let library = HomeLibrary::new(sim.clone());
+    let library = match homes {
+        Some(h) if h.config() == &sim => h.clone(),
+        _ => Arc::new(HomeLibrary::new(sim.clone())),
+    };
     let (split, mut episodes, episode_source) = match &a.episodes_file {
         Some(path) => episodes_from_file(path, &library)?,
         None => {
@@ -266,6 +273,7 @@ pub fn prepare(a: Args) -> Result<Prepared> {
         },
         name: a.name,
         external: None,
+        homes: Some(library),
     };
     Ok(Prepared {
         config,

@@ -10,6 +10,7 @@
 use anyhow::{Context, Result, bail};
 use aprr_eval::{EpisodeResult, evaluate, evaluate_shared, read_results};
 use aprr_perception::PerceptionMode;
+use aprr_sim::{HomeLibrary, SimConfig};
 use aprr_tables::{
     ROWS, Row, RowRun, SeedRun, Tables, markdown, row_by_key, seed_spreads, update_results_page,
     write_tables,
@@ -17,7 +18,12 @@ use aprr_tables::{
 use clap::Parser;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
+
+/// The homes every row's evaluation runs in: generated once for the whole command (the rows
+/// share the default simulator config; a row that changes it gets its own).
+type Homes = Arc<HomeLibrary>;
 
 /// Arguments of `aprr reproduce`.
 #[derive(Parser, Clone)]
@@ -209,13 +215,17 @@ fn groups(jobs: &[(&Row, PerceptionMode)]) -> Vec<Vec<usize>> {
 /// order.
 /// [`run_jobs`] on the jobs whose rows run ([`requested`]); the others' outcome says they are on
 /// request.
-fn run_requested_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
+fn run_requested_jobs(
+    a: &Args,
+    homes: &Homes,
+    jobs: &[(&Row, PerceptionMode)],
+) -> Result<Vec<JobOutcome>> {
     let to_run: Vec<_> = jobs
         .iter()
         .copied()
         .filter(|(r, _)| requested(a, r))
         .collect();
-    let mut ran = run_jobs(a, &to_run)?.into_iter();
+    let mut ran = run_jobs(a, homes, &to_run)?.into_iter();
     let mut outcomes = Vec::with_capacity(jobs.len());
     for (row, _) in jobs {
         outcomes.push(if requested(a, row) {
@@ -228,7 +238,7 @@ fn run_requested_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<J
     Ok(outcomes)
 }
 
-fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
+fn run_jobs(a: &Args, homes: &Homes, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
     let groups = groups(jobs);
     let workers = a.threads.clamp(1, groups.len().max(1));
     let per_job = Args {
@@ -251,7 +261,7 @@ fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>
                         break;
                     };
                     let rows: Vec<_> = members.iter().map(|&k| jobs[k]).collect();
-                    match run_group(&per_job, &rows) {
+                    match run_group(&per_job, homes, &rows) {
                         Ok(outcomes) => {
                             for (&k, (o, wall)) in members.iter().zip(outcomes) {
                                 let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
@@ -290,7 +300,7 @@ fn run_jobs(a: &Args, jobs: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>
 
 /// One group of rows in one mode (rows that share their exploration): their results (or why
 /// they cannot run here) and the group's wall seconds.
-fn run_group(a: &Args, rows: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
+fn run_group(a: &Args, homes: &Homes, rows: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome>> {
     let t = Instant::now();
     if let [(row, _)] = rows
         && let Some(why) = unavailable(row)
@@ -300,7 +310,7 @@ fn run_group(a: &Args, rows: &[(&Row, PerceptionMode)]) -> Result<Vec<JobOutcome
     let mut prepared = Vec::new();
     for &(row, mode) in rows {
         let out = a.out.join(format!("runs/{}", row.run_name(mode)));
-        prepared.push(prepare_row(a, row, mode, &out, None)?);
+        prepared.push(prepare_row(a, homes, row, mode, &out, None)?);
     }
     let configs: Vec<_> = prepared.iter().map(|p| p.config.clone()).collect();
     let first = &prepared[0];
@@ -337,12 +347,13 @@ fn describe(outcome: &std::result::Result<Vec<EpisodeResult>, String>) -> String
 /// Runs `row` in `mode` (resuming its directory) and returns its first `episodes` results.
 fn run_row(
     a: &Args,
+    homes: &Homes,
     row: &Row,
     mode: PerceptionMode,
     out: &Path,
     weights: Option<&Path>,
 ) -> Result<Vec<EpisodeResult>> {
-    let p = prepare_row(a, row, mode, out, weights)?;
+    let p = prepare_row(a, homes, row, mode, out, weights)?;
     evaluate(&p.config, p.split.name(), &p.episodes)?;
     requested_results(&p)
 }
@@ -351,6 +362,7 @@ fn run_row(
 /// `aprr eval` of its arguments prepares it.
 fn prepare_row(
     a: &Args,
+    homes: &Homes,
     row: &Row,
     mode: PerceptionMode,
     out: &Path,
@@ -359,7 +371,7 @@ fn prepare_row(
     let args = eval_args(a, row, mode, out, true, weights)?;
     let parsed = crate::cmd_eval::Args::try_parse_from(&args[1..])
         .with_context(|| format!("row {}: its arguments {:?}", row.key, &args[2..]))?;
-    crate::cmd_eval::prepare(parsed)
+    crate::cmd_eval::prepare(parsed, Some(homes))
 }
 
 /// Why `row` cannot run here (`None`: it can).
@@ -387,7 +399,8 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .flat_map(|r| r.modes.iter().map(move |m| (*r, *m)))
         .collect();
-    let finished = run_requested_jobs(&a, &jobs)?;
+    let homes = Arc::new(HomeLibrary::new(SimConfig::default()));
+    let finished = run_requested_jobs(&a, &homes, &jobs)?;
     let run_dir_of = |&(row, mode): &(&Row, PerceptionMode)| format!("runs/{}", row.run_name(mode));
     let mut shared_with = vec![Vec::new(); jobs.len()];
     for members in groups(&jobs) {
@@ -425,7 +438,7 @@ pub fn run(a: Args) -> Result<()> {
             outcome,
         });
     }
-    let seed_runs = retrain_rows(&a, &rows)?;
+    let seed_runs = retrain_rows(&a, &homes, &rows)?;
     let tables = Tables::build(a.episodes, &runs).with_seeds(seed_spreads(&seed_runs));
     write_tables(&a.out, &tables)?;
     if let Some(page) = &a.update_results {
@@ -511,7 +524,7 @@ fn train_seed(
 }
 
 /// `--train-seeds`: every selected row with a learned part, retrained per seed and evaluated.
-fn retrain_rows(a: &Args, rows: &[&'static Row]) -> Result<Vec<SeedRun>> {
+fn retrain_rows(a: &Args, homes: &Homes, rows: &[&'static Row]) -> Result<Vec<SeedRun>> {
     let mut out = Vec::new();
     if a.train_seeds == 0 {
         return Ok(out);
@@ -529,7 +542,7 @@ fn retrain_rows(a: &Args, rows: &[&'static Row]) -> Result<Vec<SeedRun>> {
                 let run = a
                     .out
                     .join(format!("runs/{}-seed{seed}", row.run_name(*mode)));
-                let results = run_row(a, row, *mode, &run, Some(&weights))?;
+                let results = run_row(a, homes, row, *mode, &run, Some(&weights))?;
                 println!(
                     "{} ({}), seed {seed}: SR {:.1}%",
                     row.name,

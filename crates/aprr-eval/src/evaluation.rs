@@ -23,7 +23,7 @@ use aprr_agent::{
 };
 use aprr_policy::{ActionSelection, AprrAgent, LambdaMode, RlAgent};
 use aprr_run_dir::{RunLock, atomic_write, move_aside};
-use aprr_sim::{Episode, SimConfig};
+use aprr_sim::{Episode, HomeLibrary, SimConfig};
 use aprr_sim_perception::PerceptionConfig;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -95,6 +95,10 @@ pub struct EvalConfig {
     pub name: Option<String>,
     /// An agent from outside the built-in ones (a Python agent): when set it replaces `agent`.
     pub external: Option<ExternalAgent>,
+    /// The homes to run in (`None`: generated for this evaluation from `sim`). A caller that
+    /// already holds them (to draw the episodes, or for several evaluations) passes its library so
+    /// each home is generated once; it must have been built from `sim`.
+    pub homes: Option<Arc<HomeLibrary>>,
 }
 
 /// An agent the caller builds (one per worker thread), named in the run manifest as
@@ -135,6 +139,7 @@ impl EvalConfig {
             lambda: LambdaMode::Learned,
             name: None,
             external: None,
+            homes: None,
         }
     }
 }

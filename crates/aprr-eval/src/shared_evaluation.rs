@@ -86,7 +86,10 @@ pub fn evaluate_shared(
     let worker_configs = configs.to_vec();
     let worker_jobs = jobs.clone();
     let worker = std::thread::spawn(move || {
-        let library = Arc::new(HomeLibrary::new(worker_configs[0].sim.clone()));
+        let library = worker_configs[0]
+            .homes
+            .clone()
+            .unwrap_or_else(|| Arc::new(HomeLibrary::new(worker_configs[0].sim.clone())));
         pool.install(|| {
             worker_jobs.par_iter().for_each_init(
                 || Worker::new(&library, &worker_configs),
@@ -151,6 +154,13 @@ fn validate(configs: &[EvalConfig], episodes: &[Episode]) -> EvalResult<()> {
     }
     if first.threads == 0 {
         return Err(EvalError::Invalid("threads must be at least 1".into()));
+    }
+    if let Some(homes) = &first.homes
+        && homes.config() != &first.sim
+    {
+        return Err(EvalError::Invalid(
+            "the homes passed in were built from another simulator config".into(),
+        ));
     }
     let requested: BTreeSet<u32> = episodes.iter().map(|e| e.id.0).collect();
     if requested.len() != episodes.len() {

@@ -7,6 +7,7 @@
 //! and y left at the start, metres): this crate sees observations and detections only.
 
 mod config;
+mod ego_crop;
 mod error;
 mod map_image;
 mod planner;
@@ -14,8 +15,9 @@ mod planner;
 mod semantic_map;
 
 pub use config::{CameraIntrinsics, MapConfig, MapFile, PlannerConfig};
+pub use ego_crop::{EgoCrop, EgoSamples};
 pub use error::{MapError, MapResult};
 pub use map_image::{Overlay, map_image};
 pub use planner::{GoalSpec, Plan, Planner};
 
-pub use semantic_map::{Channel, EgoCrop, SemanticMap};
+pub use semantic_map::{Channel, SemanticMap};

@@ -7,6 +7,7 @@
 //! resolution): `update` allocates nothing.
 
 use crate::config::MapConfig;
+use crate::ego_crop::{EgoCrop, EgoSamples};
 use crate::error::{MapError, MapResult};
 use aprr_grid::GridGeometry;
 use aprr_perception::{Detections, GoalRole, Vocabulary};
@@ -639,56 +640,18 @@ impl SemanticMap {
 
     /// The heading-up crop of [`egocentric_crop_into`](Self::egocentric_crop_into) of any
     /// per-cell value: `value(Some(global cell))` at points on the map, `value(None)` outside it;
-    /// each output cell is the mean over its sample points.
+    /// each output cell is the mean over its sample points. To crop several values at one pose,
+    /// find the sample cells once ([`EgoSamples`]) and crop from them.
     pub fn egocentric_sample_into(
         &self,
         crop: EgoCrop,
         out: &mut Vec<f32>,
         value: impl Fn(Option<usize>) -> f32,
     ) {
-        let EgoCrop {
-            size,
-            cell_m,
-            samples,
-        } = crop;
-        out.clear();
-        out.resize(size * size, 0.0);
-        let g = &self.geometry;
-        // Everything in map-cell units from here on.
-        let (s, c) = self.pose.yaw.sin_cos();
-        let scale = cell_m / g.cell;
-        let (ahead, left) = (Vec2::new(c, s) * scale, Vec2::new(-s, c) * scale);
-        let centre = (Vec2::new(self.pose.x, self.pose.y) - g.origin) / g.cell;
-        let half = size as f32 / 2.0;
-        let weight = 1.0 / (samples * samples) as f32;
-        let sub = |k: usize| (k as f32 + 0.5) / samples as f32;
-        let (rows, cols) = (g.rows as f32, g.cols as f32);
-        for i in 0..size {
-            for a in 0..samples {
-                let row_start = centre + ahead * (half - i as f32 - sub(a));
-                for j in 0..size {
-                    let mut sum = 0.0;
-                    for b in 0..samples {
-                        let q = row_start + left * (half - j as f32 - sub(b));
-                        let inside = q.x >= 0.0 && q.y >= 0.0 && q.x < cols && q.y < rows;
-                        sum += value(inside.then(|| g.index(q.y as usize, q.x as usize)));
-                    }
-                    out[i * size + j] += sum * weight;
-                }
-            }
-        }
+        let mut samples = EgoSamples::default();
+        samples.find(self, crop);
+        samples.crop_into(out, value);
     }
-}
-
-/// The shape of an egocentric map crop ([`SemanticMap::egocentric_crop_into`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EgoCrop {
-    /// Output cells per side.
-    pub size: usize,
-    /// Edge of one output cell (m).
-    pub cell_m: f32,
-    /// Sample points per output cell and axis.
-    pub samples: usize,
 }
 
 /// Cells of the straight line between two cells (Bresenham), both ends included.

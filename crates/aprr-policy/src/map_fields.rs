@@ -8,7 +8,7 @@
 
 use crate::net_config::NetConfig;
 use aprr_agent::{object_on_start_receptacle, start_receptacles_not_close};
-use aprr_map::{EgoCrop, GoalSpec, Planner, PlannerConfig, SemanticMap};
+use aprr_map::{EgoSamples, GoalSpec, Planner, PlannerConfig, SemanticMap};
 
 /// Field channels added to the map input.
 pub const FIELD_CHANNELS: usize = 3;
@@ -71,11 +71,13 @@ impl MapFields {
 /// and the agent's three distances into `inputs` (`[3]`, distance / 5 m clipped to 1). Channel
 /// value at a point: (agent's distance - the point's) / 1 m clipped to [-1, 1], so the way to the
 /// goal reads positive; -1 where the goal is farther than from the agent, unreachable or off the
-/// map; all 0 when the map holds no such goal. `fields` are `map`'s planners; `buffer` is scratch
-/// space.
+/// map; all 0 when the map holds no such goal. `samples` are the crop's sample cells (found here
+/// unless they are this pose's already, so the map channels' can be passed on); `fields` are
+/// `map`'s planners; `buffer` is scratch space.
 pub fn encode_fields(
     config: &NetConfig,
     map: &SemanticMap,
+    samples: &mut EgoSamples,
     fields: &mut MapFields,
     channels: &mut [f32],
     inputs: &mut [f32],
@@ -83,6 +85,7 @@ pub fn encode_fields(
 ) {
     let plane = config.map_size * config.map_size;
     let crop = crate::obs_batch::ego_crop(config, map);
+    samples.find_unless_found(map, crop);
     let goals = [
         FieldGoal::Object,
         FieldGoal::Receptacle,
@@ -90,7 +93,7 @@ pub fn encode_fields(
     ];
     for (k, goal) in goals.into_iter().enumerate() {
         let out = &mut channels[k * plane..(k + 1) * plane];
-        inputs[k] = fields.field(map, goal, crop, out, buffer);
+        inputs[k] = fields.field(map, goal, samples, out, buffer);
     }
 }
 
@@ -100,7 +103,7 @@ impl MapFields {
         &mut self,
         map: &SemanticMap,
         goal: FieldGoal,
-        crop: EgoCrop,
+        samples: &EgoSamples,
         out: &mut [f32],
         buffer: &mut Vec<f32>,
     ) -> f32 {
@@ -143,7 +146,7 @@ impl MapFields {
         let (field, [r0, c0, r1, c1]) = planner.last_field();
         let cols = map.geometry().cols;
         let window_cols = c1 - c0 + 1;
-        map.egocentric_sample_into(crop, buffer, |cell| {
+        samples.crop_into(buffer, |cell| {
             let Some(k) = cell else { return -1.0 };
             let (r, c) = (k / cols, k % cols);
             if r < r0 || r > r1 || c < c0 || c > c1 {
@@ -206,6 +209,7 @@ mod tests {
         encode_fields(
             &config,
             &map,
+            &mut EgoSamples::default(),
             &mut fields,
             &mut channels,
             &mut inputs,
@@ -249,6 +253,7 @@ mod tests {
             encode_fields(
                 &config,
                 map,
+                &mut EgoSamples::default(),
                 fields,
                 &mut channels,
                 &mut inputs,

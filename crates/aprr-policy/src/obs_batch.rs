@@ -5,7 +5,7 @@ use crate::map_fields::{FIELD_INPUTS, MapFields, encode_fields};
 use crate::net_config::{DETECTION_INPUTS, MAP_CHANNELS, NetConfig};
 use crate::target_range::{RANGE_INPUTS, range_inputs};
 use aprr_agent::Percept;
-use aprr_map::{Channel, EgoCrop, SemanticMap};
+use aprr_map::{Channel, EgoCrop, EgoSamples, SemanticMap};
 use aprr_perception::{Detections, GoalRole, Vocabulary};
 use aprr_types::Action;
 
@@ -128,6 +128,9 @@ thread_local! {
     static COUNTS: std::cell::RefCell<Vec<u16>> = const { std::cell::RefCell::new(Vec::new()) };
     /// One channel's map crop, reused between calls.
     static CROP: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// The map cells under the heading-up crop's sample points, found once per step for the map
+    /// channels and the field channels alike.
+    static SAMPLES: std::cell::RefCell<EgoSamples> = std::cell::RefCell::new(EgoSamples::default());
 }
 
 /// What the encoder needs from the agent's previous step.
@@ -230,21 +233,24 @@ pub fn encode(
     *slot.ids[1] = obs.goal.start_receptacle.index() as i64;
     *slot.ids[2] = history.prev_action.map_or(4, |a| a.index() as i64);
     if let Some(map) = map.filter(|_| config.map_size > 0) {
-        encode_map(config, map, slot.map);
-        if config.map_fields {
-            let plane = config.map_size * config.map_size;
-            let inputs = &mut slot.pose[config.pose_len() - FIELD_INPUTS..];
-            CROP.with_borrow_mut(|buffer| {
-                encode_fields(
-                    config,
-                    map,
-                    fields,
-                    &mut slot.map[MAP_CHANNELS * plane..],
-                    inputs,
-                    buffer,
-                )
-            });
-        }
+        SAMPLES.with_borrow_mut(|samples| {
+            encode_map(config, map, samples, slot.map);
+            if config.map_fields {
+                let plane = config.map_size * config.map_size;
+                let inputs = &mut slot.pose[config.pose_len() - FIELD_INPUTS..];
+                CROP.with_borrow_mut(|buffer| {
+                    encode_fields(
+                        config,
+                        map,
+                        samples,
+                        fields,
+                        &mut slot.map[MAP_CHANNELS * plane..],
+                        inputs,
+                        buffer,
+                    )
+                });
+            }
+        });
     }
 }
 
@@ -314,9 +320,9 @@ pub(crate) fn ego_crop(config: &NetConfig, map: &SemanticMap) -> EgoCrop {
 
 /// The agent-centred map crop, `[4, M, M]`: world-aligned and block-averaged by `map_factor`,
 /// or heading-up with [`NetConfig::map_egocentric`].
-fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
+fn encode_map(config: &NetConfig, map: &SemanticMap, samples: &mut EgoSamples, out: &mut [f32]) {
     if config.map_egocentric {
-        return encode_egocentric_map(config, map, out);
+        return encode_egocentric_map(config, map, samples, out);
     }
     let side = config.map_size * config.map_factor;
     let plane = config.map_size * config.map_size;
@@ -336,13 +342,20 @@ fn encode_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
     });
 }
 
-/// The heading-up map crop of `map_size` cells of `map_factor` map cells each: `[4, M, M]`.
-fn encode_egocentric_map(config: &NetConfig, map: &SemanticMap, out: &mut [f32]) {
+/// The heading-up map crop of `map_size` cells of `map_factor` map cells each: `[4, M, M]`
+/// (`samples`: the crop's sample cells, found here unless they are this pose's already).
+fn encode_egocentric_map(
+    config: &NetConfig,
+    map: &SemanticMap,
+    samples: &mut EgoSamples,
+    out: &mut [f32],
+) {
     let plane = config.map_size * config.map_size;
-    let crop = ego_crop(config, map);
+    samples.find_unless_found(map, ego_crop(config, map));
     CROP.with_borrow_mut(|buffer| {
         for (k, ch) in MAP_INPUT_CHANNELS.into_iter().enumerate() {
-            map.egocentric_crop_into(ch, crop, buffer);
+            let layer = map.layer(ch);
+            samples.crop_into(buffer, |k| k.map_or(0.0, |k| f32::from(layer[k])));
             out[k * plane..(k + 1) * plane].copy_from_slice(buffer);
         }
     });

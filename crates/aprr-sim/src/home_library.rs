@@ -8,11 +8,23 @@ use aprr_types::Split;
 use std::sync::{Arc, OnceLock};
 
 /// Lazily generated homes of both splits for one simulator configuration.
-#[derive(Debug)]
 pub struct HomeLibrary {
     config: SimConfig,
     train: Vec<OnceLock<Option<Arc<Home>>>>,
     val: Vec<OnceLock<Option<Arc<Home>>>>,
+}
+
+/// A short form: the homes themselves are too large to print.
+impl std::fmt::Debug for HomeLibrary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let generated = |slots: &[OnceLock<Option<Arc<Home>>>]| {
+            slots.iter().filter(|s| s.get().is_some()).count()
+        };
+        f.debug_struct("HomeLibrary")
+            .field("train_generated", &generated(&self.train))
+            .field("val_generated", &generated(&self.val))
+            .finish_non_exhaustive()
+    }
 }
 
 impl HomeLibrary {

@@ -364,27 +364,23 @@ impl Renderer {
         dz: f32,
         hit: Hit,
     ) {
+        write_depth_and_id(scene, camera, frame, p, dz, hit);
         if hit.solid == NO_HIT {
-            frame.depth.data[p] = 0.0;
-            frame.instances.data[p] = InstanceId::NONE;
             frame.rgb.data[3 * p..3 * p + 3].copy_from_slice(&[0, 0, 0]);
             return;
         }
-        frame.depth.data[p] = (hit.t * dz).min(camera.max_depth);
         let point = camera.origin + hit.t * d;
-        let (id, normal) = if hit.solid == FLOOR_HIT {
-            (Scene::FLOOR, Vec3::Z)
+        let normal = if hit.solid == FLOOR_HIT {
+            Vec3::Z
         } else {
-            let s = &scene.solids[hit.solid as usize];
-            (s.instance, s.shape.normal_at(point))
+            scene.solids[hit.solid as usize].shape.normal_at(point)
         };
-        frame.instances.data[p] = id;
-        let rgb = shade(scene, id, point, normal, d);
+        let rgb = shade(scene, frame.instances.data[p], point, normal, d);
         frame.rgb.data[3 * p..3 * p + 3].copy_from_slice(&rgb);
     }
 }
 
-/// The depth and instance id of pixel `p` (what [`Renderer::write_pixel`] writes besides colour).
+/// The depth and instance id of pixel `p` (all [`Renderer::write_pixel`] writes but colour).
 #[inline(always)]
 fn write_depth_and_id(
     scene: &Scene,

@@ -119,11 +119,11 @@ fn eval_args(
     weights: Option<&Path>,
 ) -> Result<Vec<String>> {
     let mut v = vec!["aprr".to_string(), "eval".to_string()];
-    for arg in row.eval_args {
-        let retrained = row.retrain.filter(|t| t.weights == *arg).and(weights);
+    for arg in row.args() {
+        let retrained = row.retrain.filter(|t| t.weights == arg).and(weights);
         v.push(if let Some(w) = retrained {
             w.display().to_string()
-        } else if resolve && row.needs.contains(arg) {
+        } else if resolve && row.needs.contains(&arg) {
             crate::shipped::shipped_file(arg)?.display().to_string()
         } else {
             arg.to_string()
@@ -168,8 +168,8 @@ type ExplorationKey = (Vec<&'static str>, PerceptionMode);
 /// The arguments of `row` that decide its exploration (the last mile's and the name left out).
 fn exploration_args(row: &Row) -> Vec<&'static str> {
     let mut out = Vec::new();
-    let mut args = row.eval_args.iter();
-    while let Some(&arg) = args.next() {
+    let mut args = row.args();
+    while let Some(arg) = args.next() {
         if BRANCH_FLAGS.contains(&arg) {
             args.next();
         } else {

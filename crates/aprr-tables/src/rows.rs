@@ -38,8 +38,11 @@ pub struct Row {
     pub name: &'static str,
     /// The tables it appears in (1, 2).
     pub tables: &'static [u8],
-    /// The `aprr eval` arguments of the row (perception, episodes, threads and output added).
+    /// The `aprr eval` arguments of the row's exploration (perception, episodes, threads and
+    /// output added).
     pub eval_args: &'static [&'static str],
+    /// The `aprr eval` arguments of its last mile, after `eval_args` (empty: none).
+    pub last_mile: &'static [&'static str],
     /// The shipped files it needs (relative to the repository; also named in `eval_args`).
     pub needs: &'static [&'static str],
     /// Why the project cannot run it yet (`None`: it can, given `needs`).
@@ -91,6 +94,7 @@ const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Ro
         name,
         tables,
         eval_args: &[],
+        last_mile: &[],
         needs: &[],
         missing: None,
         paper: [None, None],
@@ -104,6 +108,29 @@ const fn row(key: &'static str, name: &'static str, tables: &'static [u8]) -> Ro
 /// How the shipped learned last mile picks actions (the alpha-30 rows say `auto`, which is
 /// this for a network with a STOP head and `greedy` without one).
 const LAST_MILE_ACTIONS: &str = "greedy-stop-head:0.5";
+
+/// The shipped learned last mile's arguments (alpha 15).
+const LEARNED_LAST_MILE: &[&str] = &[
+    "--last-mile",
+    "learned",
+    "--last-mile-checkpoint",
+    LAST_MILE,
+    "--last-mile-actions",
+    LAST_MILE_ACTIONS,
+];
+
+/// The alpha-30 last mile's arguments: it turns by its checkpoint's 30 degrees (the checkpoint
+/// does not say its angle; the default is 15).
+const LEARNED_LAST_MILE_ALPHA30: &[&str] = &[
+    "--last-mile",
+    "learned",
+    "--last-mile-checkpoint",
+    LAST_MILE_ALPHA30,
+    "--last-mile-actions",
+    "auto",
+    "--last-mile-turn-deg",
+    "30",
+];
 
 /// The shipped last mile: the policy, then its STOP head on the frozen policy.
 const LAST_MILE_TRAINING: Option<Retrain> = Some(Retrain {
@@ -155,16 +182,8 @@ pub const ROWS: &[Row] = &[
         ..row("rule", "Rule*", &[1, 2])
     },
     Row {
-        eval_args: &[
-            "--agent",
-            "rule",
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE,
-            "--last-mile-actions",
-            LAST_MILE_ACTIONS,
-        ],
+        eval_args: &["--agent", "rule"],
+        last_mile: LEARNED_LAST_MILE,
         needs: &[LAST_MILE],
         retrain: LAST_MILE_TRAINING,
         paper: [
@@ -183,18 +202,8 @@ pub const ROWS: &[Row] = &[
         ..row("rl", "RL*", &[1, 2])
     },
     Row {
-        eval_args: &[
-            "--agent",
-            "rl",
-            "--checkpoint",
-            RL_STAR,
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE,
-            "--last-mile-actions",
-            LAST_MILE_ACTIONS,
-        ],
+        eval_args: &["--agent", "rl", "--checkpoint", RL_STAR],
+        last_mile: LEARNED_LAST_MILE,
         needs: &[RL_STAR, LAST_MILE],
         retrain: LAST_MILE_TRAINING,
         paper: [
@@ -211,13 +220,8 @@ pub const ROWS: &[Row] = &[
             APRR_EXPLORE,
             "--rl-actions",
             "sample",
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE,
-            "--last-mile-actions",
-            LAST_MILE_ACTIONS,
         ],
+        last_mile: LEARNED_LAST_MILE,
         needs: &[APRR_EXPLORE, LAST_MILE],
         paper: [
             paper(74.2, 1.96, 0.0447, "GT"),
@@ -235,13 +239,8 @@ pub const ROWS: &[Row] = &[
             "sample",
             "--threshold",
             "0.3",
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE,
-            "--last-mile-actions",
-            LAST_MILE_ACTIONS,
         ],
+        last_mile: LEARNED_LAST_MILE,
         needs: &[APRR_EXPLORE, LAST_MILE],
         paper: [None, paper(63.3, 3.84, 0.0267, "YW*+S2")],
         modes: &[DET],
@@ -255,15 +254,8 @@ pub const ROWS: &[Row] = &[
             APRR_EXPLORE,
             "--rl-actions",
             "sample",
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE_ALPHA30,
-            "--last-mile-actions",
-            "auto",
-            "--last-mile-turn-deg",
-            "30",
         ],
+        last_mile: LEARNED_LAST_MILE_ALPHA30,
         needs: &[APRR_EXPLORE, LAST_MILE_ALPHA30],
         paper: [paper(68.3, 2.39, 0.0343, "GT"), None],
         modes: &[GT],
@@ -305,39 +297,22 @@ pub const ROWS: &[Row] = &[
         ..row("rule-conf0.3", "Rule* (conf=0.3)", &[2])
     },
     Row {
-        eval_args: &[
-            "--agent",
-            "rule",
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE_ALPHA30,
-            "--last-mile-actions",
-            "auto",
-            "--last-mile-turn-deg",
-            "30",
-        ],
+        eval_args: &["--agent", "rule"],
+        last_mile: LEARNED_LAST_MILE_ALPHA30,
         needs: &[LAST_MILE_ALPHA30],
         modes: &[GT],
         ours: true,
         ..row("rule-lm-alpha30", "Rule* + L-M (alpha=30)", &[2])
     },
     Row {
-        eval_args: &["--agent", "rule", "--last-mile", "greedy-confidence"],
+        eval_args: &["--agent", "rule"],
+        last_mile: &["--last-mile", "greedy-confidence"],
         ours: true,
         ..row("rule-greedy-lm", "Rule* + greedy L-M", &[2])
     },
     Row {
-        eval_args: &[
-            "--agent",
-            "fbe",
-            "--last-mile",
-            "learned",
-            "--last-mile-checkpoint",
-            LAST_MILE,
-            "--last-mile-actions",
-            LAST_MILE_ACTIONS,
-        ],
+        eval_args: &["--agent", "fbe"],
+        last_mile: LEARNED_LAST_MILE,
         needs: &[LAST_MILE],
         retrain: LAST_MILE_TRAINING,
         ours: true,
@@ -346,6 +321,11 @@ pub const ROWS: &[Row] = &[
 ];
 
 impl Row {
+    /// All its `aprr eval` arguments: the exploration's, then the last mile's.
+    pub fn args(&self) -> impl Iterator<Item = &'static str> + use<> {
+        self.eval_args.iter().chain(self.last_mile).copied()
+    }
+
     /// The paper's value in `mode` (`None`: the paper does not report it).
     pub fn paper_value(&self, mode: PerceptionMode) -> Option<PaperValue> {
         match mode {
@@ -385,8 +365,15 @@ mod tests {
         for r in ROWS {
             assert_eq!(r.missing.is_none(), !r.eval_args.is_empty(), "{}", r.key);
             for n in r.needs {
-                assert!(r.eval_args.contains(n), "{} needs {n}", r.key);
+                assert!(r.args().any(|a| a == *n), "{} needs {n}", r.key);
             }
+            // The last mile's arguments are the last mile's flags alone.
+            assert!(
+                r.last_mile.is_empty() || r.last_mile[0] == "--last-mile",
+                "{}",
+                r.key
+            );
+            assert!(!r.eval_args.contains(&"--last-mile"), "{}", r.key);
             if let Some(t) = r.retrain {
                 assert!(
                     r.needs.contains(&t.weights),
@@ -404,10 +391,10 @@ mod tests {
         // checkpoint does not say its angle; the default is 15).
         for r in ROWS
             .iter()
-            .filter(|r| r.eval_args.contains(&LAST_MILE_ALPHA30))
+            .filter(|r| r.args().any(|a| a == LAST_MILE_ALPHA30))
         {
-            let turn = r
-                .eval_args
+            let args: Vec<_> = r.args().collect();
+            let turn = args
                 .windows(2)
                 .find(|w| w[0] == "--last-mile-turn-deg")
                 .map(|w| w[1]);

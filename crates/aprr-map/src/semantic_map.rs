@@ -9,7 +9,7 @@
 use crate::config::MapConfig;
 use crate::ego_crop::{EgoCrop, EgoSamples};
 use crate::error::{MapError, MapResult};
-use aprr_grid::GridGeometry;
+use aprr_grid::{GridGeometry, push_cells_where};
 use aprr_perception::{Detections, GoalRole, Vocabulary};
 use aprr_types::{Action, Observation, Pose2};
 use glam::{Vec2, Vec3};
@@ -571,19 +571,22 @@ impl SemanticMap {
         let g = &self.geometry;
         let (explored, obstacle) = (self.layer(Channel::Explored), self.layer(Channel::Obstacle));
         let [r0, c0, r1, c1] = self.bbox;
+        let (cs, ce) = (c0.max(1), c1.min(g.cols - 2));
+        if cs > ce {
+            return;
+        }
+        let len = ce - cs + 1;
         for r in r0.max(1)..=r1.min(g.rows - 2) {
-            for c in c0.max(1)..=c1.min(g.cols - 2) {
-                let k = g.index(r, c);
-                if explored[k] == 1
-                    && obstacle[k] == 0
-                    && (explored[k - 1] == 0
-                        || explored[k + 1] == 0
-                        || explored[k - g.cols] == 0
-                        || explored[k + g.cols] == 0)
-                {
-                    out.push(k);
-                }
-            }
+            let k = g.index(r, cs);
+            let run = |at: usize| &explored[at..at + len];
+            let (e, left, right) = (run(k), run(k - 1), run(k + 1));
+            let (up, down) = (run(k - g.cols), run(k + g.cols));
+            let o = &obstacle[k..k + len];
+            push_cells_where(k, len, out, |i| {
+                (e[i] == 1)
+                    & (o[i] == 0)
+                    & ((left[i] == 0) | (right[i] == 0) | (up[i] == 0) | (down[i] == 0))
+            });
         }
     }
 

@@ -241,6 +241,39 @@ fn frontier_cells_of_a_hand_drawn_map() {
 }
 
 #[test]
+fn frontier_cells_of_a_wide_map_with_holes_match_their_definition() {
+    // 150 columns of explored cells (three 64-cell chunks per row) with scattered unexplored
+    // holes and obstacles: every cell is checked against the definition.
+    let mut map = SemanticMap::new(MapConfig::default()).unwrap();
+    let g = *map.geometry();
+    for r in 200..230 {
+        for c in 300..450 {
+            let hole = (r * 7 + c * 13) % 29 == 0;
+            map.layer_mut(Channel::Explored)[g.index(r, c)] = u8::from(!hole);
+            map.layer_mut(Channel::Obstacle)[g.index(r, c)] = u8::from((r + c * 3) % 17 == 0);
+            map.touch_cell(g.index(r, c));
+        }
+    }
+    let mut f = Vec::new();
+    map.frontier(&mut f);
+    let (e, o) = (map.layer(Channel::Explored), map.layer(Channel::Obstacle));
+    let expected: Vec<usize> = (0..g.len())
+        .filter(|&k| {
+            let (r, c) = (k / g.cols, k % g.cols);
+            (199..=230).contains(&r)
+                && (299..=450).contains(&c)
+                && e[k] == 1
+                && o[k] == 0
+                && [k - 1, k + 1, k - g.cols, k + g.cols]
+                    .iter()
+                    .any(|&n| e[n] == 0)
+        })
+        .collect();
+    assert!(expected.len() > 300, "{}", expected.len());
+    assert_eq!(f, expected);
+}
+
+#[test]
 fn wrong_shape_observations_are_errors() {
     let mut map = SemanticMap::new(MapConfig::default()).unwrap();
     let mut o = obs(DepthImage::new(H, W), [0.0, 0.0], 0.0);

@@ -1,7 +1,8 @@
 //! A run directory never mixes, loses or silently corrupts results: a resume with another agent or
 //! split is refused naming the fields, a failing evaluation leaves every result in place, a
 //! smaller request keeps the rest, two evaluations cannot share a directory, a duplicate record is
-//! an error, and `--force-new` moves the old run aside.
+//! an error, and `--force-new` moves the old run aside. Homes passed in by the caller give the
+//! same episodes as the evaluation's own, and homes of another simulator config are refused.
 
 mod common;
 
@@ -10,6 +11,7 @@ use aprr_eval::{EvalConfig, evaluate, read_results};
 use aprr_perception::PerceptionMode;
 use aprr_sim::{Episode, HomeLibrary, SimConfig, val_episodes};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 fn config(out: PathBuf, agent: AgentKind) -> EvalConfig {
     common::eval_config(out, agent, PerceptionMode::Gt, 2, 60)
@@ -137,4 +139,36 @@ fn results_without_a_manifest_are_not_resumed() {
         .to_string();
     assert!(e.contains("without a run manifest"), "{e}");
     std::fs::remove_dir_all(dir).ok();
+}
+
+/// The lines of `episodes.jsonl` without their wall times.
+fn without_walls(text: &str) -> Vec<serde_json::Value> {
+    text.lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut()
+                .unwrap()
+                .retain(|k, _| !k.contains("wall"));
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn homes_passed_in_give_the_same_episodes_and_another_configs_are_refused() {
+    let (own, passed) = (tmp("homes-own"), tmp("homes-passed"));
+    let eps = episodes(2);
+    evaluate(&config(own.clone(), AgentKind::Rule), "val", &eps).unwrap();
+    let mut c = config(passed.clone(), AgentKind::Rule);
+    c.homes = Some(Arc::new(HomeLibrary::new(c.sim.clone())));
+    evaluate(&c, "val", &eps).unwrap();
+    assert_eq!(without_walls(&lines(&own)), without_walls(&lines(&passed)));
+    let mut other = c.sim.clone();
+    other.episode.max_steps += 1;
+    c.homes = Some(Arc::new(HomeLibrary::new(other)));
+    let e = evaluate(&c, "val", &eps).unwrap_err().to_string();
+    assert!(e.contains("another simulator config"), "{e}");
+    for d in [own, passed] {
+        std::fs::remove_dir_all(d).ok();
+    }
 }

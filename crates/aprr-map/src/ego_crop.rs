@@ -82,6 +82,12 @@ impl EgoSamples {
         }
     }
 
+    /// The crop of a 0 / 1 map layer into `out` (points off the map count 0): each output cell is
+    /// the fraction of its points set.
+    pub fn crop_layer_into(&self, layer: &[u8], out: &mut Vec<f32>) {
+        self.crop_into(out, |k| k.map_or(0.0, |k| f32::from(layer[k])));
+    }
+
     /// The crop of any per-cell value into `out` (`size x size`, row 0 farthest ahead):
     /// `value(Some(global cell))` at points on the map, `value(None)` outside it; each output
     /// cell is the mean over its sample points.

@@ -354,8 +354,7 @@ fn encode_egocentric_map(
     samples.find_unless_found(map, ego_crop(config, map));
     CROP.with_borrow_mut(|buffer| {
         for (k, ch) in MAP_INPUT_CHANNELS.into_iter().enumerate() {
-            let layer = map.layer(ch);
-            samples.crop_into(buffer, |k| k.map_or(0.0, |k| f32::from(layer[k])));
+            samples.crop_layer_into(map.layer(ch), buffer);
             out[k * plane..(k + 1) * plane].copy_from_slice(buffer);
         }
     });

@@ -32,6 +32,13 @@ pub struct EgoSamples {
 }
 
 impl EgoSamples {
+    /// The sample cells of `crop` around `map`'s agent, in a new buffer.
+    pub fn of(map: &SemanticMap, crop: EgoCrop) -> Self {
+        let mut samples = Self::default();
+        samples.find(map, crop);
+        samples
+    }
+
     /// Finds the sample cells of `crop` around `map`'s agent (reusing the buffer).
     pub fn find(&mut self, map: &SemanticMap, crop: EgoCrop) {
         let EgoCrop {

@@ -637,9 +637,7 @@ impl SemanticMap {
     /// cell_m` to its left (row 0 is farthest ahead, column 0 farthest left). Points outside the
     /// map count 0. Layer values are 0 / 1, so each output is the fraction of points set.
     pub fn egocentric_crop_into(&self, channel: Channel, crop: EgoCrop, out: &mut Vec<f32>) {
-        let mut samples = EgoSamples::default();
-        samples.find(self, crop);
-        samples.crop_layer_into(self.layer(channel), out);
+        EgoSamples::of(self, crop).crop_layer_into(self.layer(channel), out);
     }
 
     /// The heading-up crop of [`egocentric_crop_into`](Self::egocentric_crop_into) of any
@@ -652,9 +650,7 @@ impl SemanticMap {
         out: &mut Vec<f32>,
         value: impl Fn(Option<usize>) -> f32,
     ) {
-        let mut samples = EgoSamples::default();
-        samples.find(self, crop);
-        samples.crop_into(out, value);
+        EgoSamples::of(self, crop).crop_into(out, value);
     }
 }
 

@@ -8,15 +8,19 @@ use crate::home::{Home, PlacedObject, Viewpoint};
 use crate::renderer::Renderer;
 use aprr_types::Pose2;
 use glam::Vec2;
-use rayon::prelude::*;
 
-/// The viewpoints of every object of `home`, in object order (parallel over objects).
+/// The viewpoints of every object of `home`, in object order.
+///
+/// Sequential on purpose: homes are generated inside `HomeLibrary`'s once-cells, often from rayon
+/// tasks. A parallel loop here would let the generating worker, while it waits for its loop, steal
+/// another task that asks for the same home and block forever on the cell it is filling (seen:
+/// `aprr reproduce` hung at its start, two rows drawing the val episodes at once). Callers get
+/// their parallelism across homes.
 pub fn compute_viewpoints(home: &Home, config: &EpisodeConfig) -> Vec<Vec<Viewpoint>> {
+    let mut renderer = Renderer::new();
     home.objects
-        .par_iter()
-        .map_init(Renderer::new, |renderer, o| {
-            object_viewpoints(home, o, config, renderer)
-        })
+        .iter()
+        .map(|o| object_viewpoints(home, o, config, &mut renderer))
         .collect()
 }
 

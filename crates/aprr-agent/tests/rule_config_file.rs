@@ -52,8 +52,8 @@ fn uniteam_is_rule_star_without_its_refinements() {
 
 #[test]
 fn values_out_of_range_are_refused_naming_the_file_the_field_the_value_and_the_range() {
-    let dir = std::env::temp_dir().join(format!("aprr-rule-cfg-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
     let cases = [
         (
             "[planner]\nturn_deg = -30.0\n",

@@ -8,10 +8,11 @@ mod common;
 use common::aprr;
 use std::path::{Path, PathBuf};
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr-seed-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
+    (root, d)
 }
 
 /// The episode lines of a run directory without their wall times.
@@ -54,7 +55,8 @@ fn rl(dir: &Path, extra: &[&str]) -> (bool, String) {
 
 #[test]
 fn action_seeds_give_replicates_and_compare_averages_them() {
-    let (plain, zero, one, two) = (tmp("plain"), tmp("zero"), tmp("one"), tmp("two"));
+    let scratch = tempfile::tempdir().unwrap();
+    let [plain, zero, one, two] = ["plain", "zero", "one", "two"].map(|n| scratch.path().join(n));
     for (dir, extra) in [
         (&plain, &[][..]),
         (&zero, &["--action-seed", "0"][..]),
@@ -78,7 +80,7 @@ fn action_seeds_give_replicates_and_compare_averages_them() {
     let (ok, text) = rl(&zero, &["--action-seed", "1"]);
     assert!(!ok && text.contains("action_seed"), "{text}");
 
-    let base = tmp("base");
+    let (_base_scratch, base) = tmp("base");
     let (ok, text) = aprr(&[
         "eval",
         "--agent",
@@ -144,7 +146,7 @@ fn an_agent_that_draws_nothing_refuses_an_action_seed() {
         &["--agent", "rule"][..],
         &["--agent", "rl", "--rl-actions", "greedy"][..],
     ] {
-        let out = tmp("refused");
+        let (_out_scratch, out) = tmp("refused");
         let args = [
             &[
                 "eval",

@@ -16,7 +16,8 @@ fn unknown_split() {
 
 #[test]
 fn home_out_of_range() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-render-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-render");
     let (ok, text) = aprr(&[
         "render",
         "--split",
@@ -106,7 +107,8 @@ fn bench_sim_steps_several_environments_per_thread_and_refuses_none() {
 
 #[test]
 fn eval_rejects_unknown_agents_perceptions_zero_episodes_and_unwritable_outputs() {
-    let out = std::env::temp_dir().join(format!("aprr-cli-eval-{}", std::process::id()));
+    let out_scratch = tempfile::tempdir().unwrap();
+    let out = out_scratch.path().join("aprr-cli-eval");
     let o = out.to_str().unwrap();
     let (ok, text) = aprr(&["eval", "--agent", "magic", "--out", o]);
     assert!(
@@ -150,8 +152,8 @@ fn eval_rejects_unknown_agents_perceptions_zero_episodes_and_unwritable_outputs(
 
 #[test]
 fn eval_writes_the_documented_files_and_table_reads_them() {
-    let out = std::env::temp_dir().join(format!("aprr-cli-eval-ok-{}", std::process::id()));
-    std::fs::remove_dir_all(&out).ok();
+    let out_scratch = tempfile::tempdir().unwrap();
+    let out = out_scratch.path().join("aprr-cli-eval-ok");
     let o = out.to_str().unwrap();
     let (ok, text) = aprr(&[
         "eval",
@@ -219,12 +221,12 @@ fn eval_writes_the_documented_files_and_table_reads_them() {
     );
     let (ok, table) = aprr(&["table", "--runs", o, o]);
     assert!(ok && table.matches("| FBE | gt |").count() == 2, "{table}");
-    std::fs::remove_dir_all(&out).ok();
 }
 
 #[test]
 fn missing_rl_checkpoint() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-rl-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-rl");
     let (ok, text) = aprr(&[
         "eval",
         "--agent",
@@ -246,7 +248,8 @@ fn missing_rl_checkpoint() {
 
 #[test]
 fn unknown_rl_action_selection() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-rl-sel-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-rl-sel");
     let (ok, text) = aprr(&[
         "eval",
         "--agent",
@@ -266,7 +269,8 @@ fn unknown_rl_action_selection() {
 
 #[test]
 fn collect_refuses_val_homes_and_bad_values() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-collect-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-collect");
     let out = dir.to_str().unwrap();
     let (ok, text) = aprr(&["collect", "--split", "val", "--frames", "2", "--out", out]);
     assert!(!ok && text.contains("train homes only"), "{text}");
@@ -282,7 +286,8 @@ fn collect_refuses_val_homes_and_bad_values() {
 
 #[test]
 fn calibrate_detector_json_lists_thresholds_and_draws_the_plot() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-calib-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-calib");
     std::fs::create_dir_all(&dir).unwrap();
     let plot = dir.join("calibration.png");
     let (ok, text) = aprr(&[
@@ -306,12 +311,12 @@ fn calibrate_detector_json_lists_thresholds_and_draws_the_plot() {
         }
     }
     assert!(std::fs::metadata(&plot).unwrap().len() > 10_000);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn last_mile_values_are_checked() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-lm-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-lm");
     let out = dir.to_str().unwrap();
     let (ok, text) = aprr(&[
         "eval",
@@ -390,5 +395,4 @@ fn last_mile_values_are_checked() {
         !ok && text.contains("[possible values: none, learned, greedy-confidence]"),
         "{text}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }

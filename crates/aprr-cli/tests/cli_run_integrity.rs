@@ -8,11 +8,12 @@ use common::aprr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr-cli-integrity-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    (root, d)
 }
 
 fn s(p: &Path) -> &str {
@@ -21,7 +22,7 @@ fn s(p: &Path) -> &str {
 
 #[test]
 fn a_config_files_max_steps_holds_unless_the_flag_is_given() {
-    let d = tmp("precedence");
+    let (_d_scratch, d) = tmp("precedence");
     let config = d.join("sim.toml");
     std::fs::write(&config, "[episode]\nmax_steps = 30\n").unwrap();
     let out = d.join("run");
@@ -80,7 +81,7 @@ fn a_config_files_max_steps_holds_unless_the_flag_is_given() {
 
 #[test]
 fn an_episode_file_is_evaluated_and_a_bad_one_is_refused_naming_the_line() {
-    let d = tmp("file");
+    let (_d_scratch, d) = tmp("file");
     let file = d.join("ep.jsonl");
     let (ok, text) = aprr(&["episodes", "--split", "val", "--save", s(&file)]);
     assert!(ok, "{text}");
@@ -125,7 +126,7 @@ fn an_episode_file_is_evaluated_and_a_bad_one_is_refused_naming_the_line() {
 
 #[test]
 fn train_resume_uses_the_runs_own_config() {
-    let d = tmp("resume");
+    let (_d_scratch, d) = tmp("resume");
     let config = d.join("tiny.toml");
     std::fs::write(
         &config,
@@ -171,7 +172,7 @@ fn train_resume_uses_the_runs_own_config() {
 
 #[test]
 fn thread_counts_are_capped_and_help_lists_every_verb() {
-    let d = tmp("threads");
+    let (_d_scratch, d) = tmp("threads");
     let (ok, text) = aprr(&[
         "eval",
         "--agent",
@@ -220,7 +221,7 @@ fn thread_counts_are_capped_and_help_lists_every_verb() {
 
 #[test]
 fn the_shipped_weights_are_found_outside_the_repository() {
-    let d = tmp("elsewhere");
+    let (_d_scratch, d) = tmp("elsewhere");
     let out = Command::new(env!("CARGO_BIN_EXE_aprr"))
         .current_dir(&d)
         .args([

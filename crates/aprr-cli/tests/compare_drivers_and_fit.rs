@@ -7,7 +7,8 @@ use common::aprr;
 
 #[test]
 fn compare_drivers_writes_its_files_redraws_and_feeds_the_fit() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-drivers-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-drivers");
     let (runs, fit) = (dir.join("drivers"), dir.join("fit"));
     let runs_s = runs.to_str().unwrap();
     let (ok, text) = aprr(&[
@@ -77,12 +78,12 @@ fn compare_drivers_writes_its_files_redraws_and_feeds_the_fit() {
         dir.join("eval").to_str().unwrap(),
     ]);
     assert!(ok, "{text}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn bad_values_are_refused_by_name() {
-    let dir = std::env::temp_dir().join(format!("aprr-cli-drivers-bad-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr-cli-drivers-bad");
     let out = dir.to_str().unwrap();
     let (ok, text) = aprr(&["compare-drivers", "--every", "0", "--out", out]);
     assert!(!ok && text.contains("every = 0"), "{text}");
@@ -127,5 +128,4 @@ fn bad_values_are_refused_by_name() {
         out,
     ]);
     assert!(!ok && text.contains("no such file"), "{text}");
-    std::fs::remove_dir_all(&dir).ok();
 }

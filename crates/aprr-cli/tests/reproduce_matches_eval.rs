@@ -7,10 +7,11 @@ mod common;
 use common::aprr;
 use std::path::{Path, PathBuf};
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr-reproduce-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
+    (root, d)
 }
 
 /// The episode lines of a run directory without their wall times.
@@ -29,7 +30,7 @@ fn episode_lines(dir: &Path) -> Vec<serde_json::Value> {
 /// Runs `aprr eval` with `agent_args` on the first 2 val episodes into a fresh directory `name`
 /// and checks that its episode lines are those of the reproduce row `row` under `out`.
 fn assert_row_equals_eval(out: &Path, row: &str, name: &str, agent_args: &[&str]) {
-    let eval = tmp(name);
+    let (_eval_scratch, eval) = tmp(name);
     let mut args = vec!["eval"];
     args.extend_from_slice(agent_args);
     args.extend([
@@ -43,12 +44,11 @@ fn assert_row_equals_eval(out: &Path, row: &str, name: &str, agent_args: &[&str]
     let (ok, text) = aprr(&args);
     assert!(ok, "{text}");
     assert_eq!(episode_lines(&out.join(row)), episode_lines(&eval), "{row}");
-    std::fs::remove_dir_all(eval).ok();
 }
 
 #[test]
 fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
-    let out = tmp("tables");
+    let (_out_scratch, out) = tmp("tables");
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/uniteam.toml");
     let reproduce = [
         "reproduce",
@@ -142,5 +142,4 @@ fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
         !ok && text.contains("no row `nope`; the rows are fbe, polo"),
         "{text}"
     );
-    std::fs::remove_dir_all(out).ok();
 }

@@ -27,10 +27,11 @@ fn config(format: LabelFormat, out: PathBuf) -> CollectConfig {
     }
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr-collect-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A folder `name` not yet made, inside a scratch folder removed when the returned guard drops.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
+    (root, d)
 }
 
 /// The frames `collect` writes, in order: the first FRAMES kept frames of episodes 0, 1, ...
@@ -94,7 +95,7 @@ fn check(frame: &CollectedFrame, labelled: &[ReadLabel]) {
 #[test]
 fn yolo_seg_polygons_rasterise_back_to_the_masks() {
     let library = Arc::new(HomeLibrary::new(SimConfig::default()));
-    let out = scratch("yolo");
+    let (_root, out) = scratch("yolo");
     let c = config(LabelFormat::YoloSeg, out.clone());
     let summary = collect(&library, &c, &mut |_| {}).unwrap();
     assert_eq!(summary.frames, FRAMES);
@@ -118,13 +119,12 @@ fn yolo_seg_polygons_rasterise_back_to_the_masks() {
     }
     let yaml = std::fs::read_to_string(out.join("data.yaml")).unwrap();
     assert!(yaml.contains("val: images/holdout") && yaml.contains("  0: "));
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn coco_polygons_and_boxes_match_the_masks() {
     let library = Arc::new(HomeLibrary::new(SimConfig::default()));
-    let out = scratch("coco");
+    let (_root, out) = scratch("coco");
     let c = config(LabelFormat::Coco, out.clone());
     collect(&library, &c, &mut |_| {}).unwrap();
     let frames = expected(&library, &c);
@@ -171,15 +171,15 @@ fn coco_polygons_and_boxes_match_the_masks() {
             .collect();
         check(f, &labelled);
     }
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn bad_values_are_refused() {
     let library = Arc::new(HomeLibrary::new(SimConfig::default()));
+    let (_root, out) = scratch("bad");
     let bad = CollectConfig {
         every: 0,
-        ..config(LabelFormat::Coco, scratch("bad"))
+        ..config(LabelFormat::Coco, out.clone())
     };
     let e = collect(&library, &bad, &mut |_| {})
         .unwrap_err()
@@ -187,7 +187,7 @@ fn bad_values_are_refused() {
     assert!(e.contains("every is 0"), "{e}");
     let rl = CollectConfig {
         agent: AgentKind::Rl,
-        ..config(LabelFormat::Coco, scratch("bad"))
+        ..config(LabelFormat::Coco, out)
     };
     assert!(collect(&library, &rl, &mut |_| {}).is_err());
 }

@@ -126,18 +126,20 @@ mod tests {
         p
     }
 
-    fn temp_dir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("aprr-config-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
-        d
+    fn temp_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("aprr-config-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     #[test]
     fn an_overlay_changes_only_what_it_names() {
-        let d = temp_dir("overlay");
-        write(&d, "base.toml", "a = 1\nb = 2\n[net]\nx = 1\ny = [1, 2]\n");
+        let d_scratch = temp_dir("overlay");
+        let d = d_scratch.path();
+        write(d, "base.toml", "a = 1\nb = 2\n[net]\nx = 1\ny = [1, 2]\n");
         let top = write(
-            &d,
+            d,
             "top.toml",
             "base = \"base.toml\"\nb = 3\n[net]\ny = [5]\n",
         );
@@ -149,15 +151,12 @@ mod tests {
 
     #[test]
     fn bases_chain_and_resolve_beside_the_file() {
-        let d = temp_dir("chain");
+        let d_scratch = temp_dir("chain");
+        let d = d_scratch.path();
         std::fs::create_dir_all(d.join("experiments")).unwrap();
-        write(&d, "root.toml", "a = 1\nb = 1\nc = 1\n");
-        write(&d, "mid.toml", "base = \"root.toml\"\nb = 2\n");
-        let top = write(
-            &d,
-            "experiments/top.toml",
-            "base = \"../mid.toml\"\nc = 3\n",
-        );
+        write(d, "root.toml", "a = 1\nb = 1\nc = 1\n");
+        write(d, "mid.toml", "base = \"root.toml\"\nb = 2\n");
+        let top = write(d, "experiments/top.toml", "base = \"../mid.toml\"\nc = 3\n");
         let t = read_merged_table(&top).unwrap();
         let expected: toml::Table = toml::from_str("a = 1\nb = 2\nc = 3\n").unwrap();
         assert_eq!(t, expected);
@@ -165,15 +164,16 @@ mod tests {
 
     #[test]
     fn a_loop_a_missing_base_and_a_bad_base_are_clear_errors() {
-        let d = temp_dir("errors");
-        let a = write(&d, "a.toml", "base = \"b.toml\"\n");
-        write(&d, "b.toml", "base = \"a.toml\"\n");
+        let d_scratch = temp_dir("errors");
+        let d = d_scratch.path();
+        let a = write(d, "a.toml", "base = \"b.toml\"\n");
+        write(d, "b.toml", "base = \"a.toml\"\n");
         let e = read_merged_table(&a).unwrap_err();
         assert!(e.message().contains("loops"), "{e}");
-        let m = write(&d, "m.toml", "base = \"nowhere.toml\"\n");
+        let m = write(d, "m.toml", "base = \"nowhere.toml\"\n");
         let e = read_merged_table(&m).unwrap_err();
         assert!(e.path().ends_with("nowhere.toml"), "{e}");
-        let n = write(&d, "n.toml", "base = 3\n");
+        let n = write(d, "n.toml", "base = 3\n");
         let e = read_merged_table(&n).unwrap_err();
         assert!(e.message().contains("must be a file name"), "{e}");
     }
@@ -186,9 +186,10 @@ mod tests {
         struct C {
             a: i64,
         }
-        let d = temp_dir("unknown");
-        write(&d, "base.toml", "a = 1\n");
-        let top = write(&d, "top.toml", "base = \"base.toml\"\nz = 1\n");
+        let d_scratch = temp_dir("unknown");
+        let d = d_scratch.path();
+        write(d, "base.toml", "a = 1\n");
+        let top = write(d, "top.toml", "base = \"base.toml\"\nz = 1\n");
         let e = load_toml::<C>(&top).unwrap_err();
         assert!(
             e.path().ends_with("top.toml") && e.message().contains("z"),

@@ -13,10 +13,11 @@ fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
     common::eval_config(out, AgentKind::Rule, mode, threads, 120)
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr-eval-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
+    (root, d)
 }
 
 fn episodes() -> Vec<aprr_sim::Episode> {
@@ -29,14 +30,14 @@ fn episodes() -> Vec<aprr_sim::Episode> {
 #[test]
 fn resumed_runs_match_uninterrupted_runs() {
     let eps = episodes();
-    let whole = tmp("whole");
+    let (_whole_scratch, whole) = tmp("whole");
     let s_whole = evaluate(
         &config(whole.clone(), 2, PerceptionMode::SimDetector),
         "val",
         &eps,
     )
     .unwrap();
-    let parts = tmp("parts");
+    let (_parts_scratch, parts) = tmp("parts");
     // "Interrupted" after three episodes, with a half-written fourth line.
     evaluate(
         &config(parts.clone(), 2, PerceptionMode::SimDetector),
@@ -72,15 +73,12 @@ fn resumed_runs_match_uninterrupted_runs() {
         .collect();
     assert_eq!(a, b);
     assert!(whole.join("summary.json").is_file() && whole.join("report.md").is_file());
-    for d in [whole, parts] {
-        std::fs::remove_dir_all(d).ok();
-    }
 }
 
 #[test]
 fn one_and_two_threads_give_identical_logs() {
     let eps = episodes();
-    let (one, two) = (tmp("one"), tmp("two"));
+    let ((_one_scratch, one), (_two_scratch, two)) = (tmp("one"), tmp("two"));
     evaluate(&config(one.clone(), 1, PerceptionMode::Gt), "val", &eps).unwrap();
     evaluate(&config(two.clone(), 2, PerceptionMode::Gt), "val", &eps).unwrap();
     let a: Vec<_> = read_results(&one.join("episodes.jsonl"))
@@ -99,7 +97,4 @@ fn one_and_two_threads_give_identical_logs() {
         a.windows(2).all(|w| w[0].episode < w[1].episode),
         "in episode order"
     );
-    for d in [one, two] {
-        std::fs::remove_dir_all(d).ok();
-    }
 }

@@ -15,8 +15,8 @@ fn rule_star_episodes_are_those_of_the_published_run() {
     let golden = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/rule_gt_val_first4.jsonl");
     let expected: Vec<EpisodeResult> = read_results(&golden).unwrap();
-    let out = std::env::temp_dir().join(format!("aprr-no-lm-{}", std::process::id()));
-    std::fs::remove_dir_all(&out).ok();
+    let out_scratch = tempfile::tempdir().unwrap();
+    let out = out_scratch.path().join("aprr-no-lm");
     let config = common::eval_config(out.clone(), AgentKind::Rule, PerceptionMode::Gt, 2, 800);
     let library = HomeLibrary::new(SimConfig::default());
     let episodes = &val_episodes(&library).unwrap()[..4];
@@ -25,5 +25,4 @@ fn rule_star_episodes_are_those_of_the_published_run() {
     got.sort_by_key(|r| r.episode);
     let got: Vec<_> = got.iter().map(EpisodeResult::without_time).collect();
     assert_eq!(got, expected);
-    std::fs::remove_dir_all(&out).ok();
 }

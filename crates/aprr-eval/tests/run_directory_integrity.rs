@@ -17,10 +17,11 @@ fn config(out: PathBuf, agent: AgentKind) -> EvalConfig {
     common::eval_config(out, agent, PerceptionMode::Gt, 2, 60)
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr-integrity-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
+    (root, d)
 }
 
 fn episodes(n: usize) -> Vec<Episode> {
@@ -34,7 +35,7 @@ fn lines(dir: &std::path::Path) -> String {
 
 #[test]
 fn a_resume_with_another_agent_split_or_config_is_refused_naming_the_fields() {
-    let dir = tmp("mixed");
+    let (_dir_scratch, dir) = tmp("mixed");
     let eps = episodes(2);
     evaluate(&config(dir.clone(), AgentKind::Rule), "val", &eps).unwrap();
     let before = lines(&dir);
@@ -69,12 +70,11 @@ fn a_resume_with_another_agent_split_or_config_is_refused_naming_the_fields() {
         std::fs::read_to_string(dir.join("previous-1/episodes.jsonl")).unwrap(),
         before
     );
-    std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
 fn a_failing_evaluation_and_a_smaller_request_keep_every_result() {
-    let dir = tmp("keep");
+    let (_dir_scratch, dir) = tmp("keep");
     evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(4)).unwrap();
     let before = lines(&dir);
     assert_eq!(before.lines().count(), 4);
@@ -93,12 +93,11 @@ fn a_failing_evaluation_and_a_smaller_request_keep_every_result() {
         summary.contains("\"episodes\": 2") && summary.contains("\"run\""),
         "{summary}"
     );
-    std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
 fn two_evaluations_cannot_share_a_directory_and_duplicates_are_errors() {
-    let dir = tmp("lock");
+    let (_dir_scratch, dir) = tmp("lock");
     std::fs::create_dir_all(&dir).unwrap();
     let lock = aprr_run_dir::RunLock::acquire(&dir).unwrap();
     let e = evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(1))
@@ -126,19 +125,17 @@ fn two_evaluations_cannot_share_a_directory_and_duplicates_are_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("recorded twice"), "{e}");
-    std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
 fn results_without_a_manifest_are_not_resumed() {
-    let dir = tmp("legacy");
+    let (_dir_scratch, dir) = tmp("legacy");
     evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(1)).unwrap();
     std::fs::remove_file(dir.join("run.json")).unwrap();
     let e = evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(1))
         .unwrap_err()
         .to_string();
     assert!(e.contains("without a run manifest"), "{e}");
-    std::fs::remove_dir_all(dir).ok();
 }
 
 /// The lines of `episodes.jsonl` without their wall times.
@@ -156,7 +153,7 @@ fn without_walls(text: &str) -> Vec<serde_json::Value> {
 
 #[test]
 fn homes_passed_in_give_the_same_episodes_and_another_configs_are_refused() {
-    let (own, passed) = (tmp("homes-own"), tmp("homes-passed"));
+    let ((_own_scratch, own), (_passed_scratch, passed)) = (tmp("homes-own"), tmp("homes-passed"));
     let eps = episodes(2);
     evaluate(&config(own.clone(), AgentKind::Rule), "val", &eps).unwrap();
     let mut c = config(passed.clone(), AgentKind::Rule);
@@ -168,7 +165,4 @@ fn homes_passed_in_give_the_same_episodes_and_another_configs_are_refused() {
     c.homes = Some(Arc::new(HomeLibrary::new(other)));
     let e = evaluate(&c, "val", &eps).unwrap_err().to_string();
     assert!(e.contains("another simulator config"), "{e}");
-    for d in [own, passed] {
-        std::fs::remove_dir_all(d).ok();
-    }
 }

@@ -48,8 +48,8 @@ fn results(out: &Path) -> Vec<EpisodeResult> {
 
 #[test]
 fn a_shared_exploration_gives_each_run_its_own_episodes() {
-    let root = std::env::temp_dir().join(format!("aprr-shared-{}", std::process::id()));
-    std::fs::remove_dir_all(&root).ok();
+    let root_scratch = tempfile::tempdir().unwrap();
+    let root = root_scratch.path().join("aprr-shared");
     let library = HomeLibrary::new(SimConfig::default());
     let episodes = &val_episodes(&library).unwrap()[..3];
     let alone = configs(&root.join("alone"));
@@ -82,12 +82,12 @@ fn a_shared_exploration_gives_each_run_its_own_episodes() {
             .any(|s| s.confirmed),
         "{confirmed:?}"
     );
-    std::fs::remove_dir_all(&root).ok();
 }
 
 #[test]
 fn evaluations_that_explore_differently_are_refused() {
-    let root = std::env::temp_dir().join(format!("aprr-shared-bad-{}", std::process::id()));
+    let root_scratch = tempfile::tempdir().unwrap();
+    let root = root_scratch.path().join("aprr-shared-bad");
     let mut c = configs(&root);
     c[1].perception = aprr_eval::PerceptionConfig::of_mode(PerceptionMode::Gt);
     let library = HomeLibrary::new(SimConfig::default());

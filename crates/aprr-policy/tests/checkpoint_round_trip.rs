@@ -8,10 +8,11 @@ use aprr_policy::{
 };
 use std::path::PathBuf;
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("aprr_ckpt_{}_{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join("model.safetensors")
+/// A checkpoint path in a scratch folder that is removed when the returned guard drops.
+fn tmp() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("model.safetensors");
+    (dir, path)
 }
 
 fn meta(net: NetConfig) -> CheckpointMeta {
@@ -56,7 +57,7 @@ fn round_trip_is_bit_identical() {
     let device = Device::flex();
     device.seed(3);
     let model = ActorCritic::new(&config, &device);
-    let path = tmp("round");
+    let (_scratch, path) = tmp();
     save_checkpoint(&path, &model, &meta(config.clone())).unwrap();
     let (loaded, m) = load_checkpoint(&path, &device).unwrap();
     assert_eq!(m, meta(config.clone()));
@@ -79,15 +80,15 @@ fn the_same_model_saved_twice_gives_the_same_bytes() {
     let device = Device::flex();
     device.seed(5);
     let model = ActorCritic::new(&config, &device);
+    let (_scratch, path) = tmp();
     let files: Vec<Vec<u8>> = (0..4)
-        .map(|i| {
-            let path = tmp(&format!("twice{i}"));
+        .map(|_| {
             save_checkpoint(&path, &model, &meta(config.clone())).unwrap();
             std::fs::read(&path).unwrap()
         })
         .collect();
     assert!(files.windows(2).all(|w| w[0] == w[1]));
-    let (_, m) = load_checkpoint(&tmp("twice0"), &device).unwrap();
+    let (_, m) = load_checkpoint(&path, &device).unwrap();
     assert_eq!(m, meta(config));
 }
 
@@ -99,7 +100,7 @@ fn a_map_branch_round_trips_too() {
     };
     let device = Device::flex();
     let model = ActorCritic::new(&config, &device);
-    let path = tmp("map");
+    let (_scratch, path) = tmp();
     save_checkpoint(&path, &model, &meta(config.clone())).unwrap();
     let (loaded, _) = load_checkpoint(&path, &device).unwrap();
     let obs = batch(&config, 2);
@@ -122,7 +123,7 @@ fn corrupt_missing_and_mismatched_files_are_clear_errors() {
     let config = NetConfig::default();
     let device = Device::flex();
     let model = ActorCritic::new(&config, &device);
-    let path = tmp("bad");
+    let (_scratch, path) = tmp();
 
     std::fs::write(&path, b"not a checkpoint at all").unwrap();
     assert!(checkpoint_error(&path).contains("not a safetensors file"));
@@ -202,7 +203,7 @@ fn the_shipped_rl_star_checkpoint_loads_with_its_stop_head() {
 fn a_checkpoint_holding_nan_weights_is_refused_naming_the_tensor() {
     let config = NetConfig::default();
     let model = ActorCritic::new(&config, &Device::flex());
-    let path = tmp("nan");
+    let (_scratch, path) = tmp();
     save_checkpoint(&path, &model, &meta(config)).unwrap();
     let mut bytes = std::fs::read(&path).unwrap();
     let header = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;

@@ -32,13 +32,12 @@ mod tests {
 
     #[test]
     fn moves_the_named_files_into_a_fresh_folder() {
-        let dir = std::env::temp_dir().join(format!("aprr-aside-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         std::fs::write(dir.join("a"), "1").unwrap();
         std::fs::write(dir.join("keep"), "2").unwrap();
         assert_eq!(
-            move_aside(&dir, &["a", "b"]).unwrap(),
+            move_aside(dir, &["a", "b"]).unwrap(),
             Some(dir.join("previous-1"))
         );
         assert_eq!(
@@ -48,9 +47,9 @@ mod tests {
         assert!(dir.join("keep").exists() && !dir.join("a").exists());
         std::fs::write(dir.join("a"), "3").unwrap();
         assert_eq!(
-            move_aside(&dir, &["a"]).unwrap(),
+            move_aside(dir, &["a"]).unwrap(),
             Some(dir.join("previous-2"))
         );
-        assert_eq!(move_aside(&dir, &["a"]).unwrap(), None);
+        assert_eq!(move_aside(dir, &["a"]).unwrap(), None);
     }
 }

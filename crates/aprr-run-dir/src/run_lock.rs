@@ -80,36 +80,38 @@ fn alive(pid: u32) -> bool {
 mod tests {
     use super::*;
 
-    fn dir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("aprr-lock-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
+    fn dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("aprr-lock-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     #[test]
     fn a_second_holder_is_refused_and_the_lock_is_released_on_drop() {
-        let d = dir("second");
-        let lock = RunLock::acquire(&d).unwrap();
-        let e = RunLock::acquire(&d).unwrap_err().to_string();
+        let scratch = dir("second");
+        let d = scratch.path();
+        let lock = RunLock::acquire(d).unwrap();
+        let e = RunLock::acquire(d).unwrap_err().to_string();
         assert!(
             e.contains(&format!("process {}", std::process::id())),
             "{e}"
         );
         drop(lock);
         assert!(!d.join(LOCK_FILE).exists());
-        RunLock::acquire(&d).unwrap();
+        RunLock::acquire(d).unwrap();
     }
 
     #[test]
     fn a_stale_lock_of_a_dead_process_is_taken_over() {
-        let d = dir("stale");
+        let scratch = dir("stale");
+        let d = scratch.path();
         // A child that has exited: its pid is free (or reused by a process we cannot see: rare).
         let mut child = std::process::Command::new("true").spawn().unwrap();
         let pid = child.id();
         child.wait().unwrap();
         std::fs::write(d.join(LOCK_FILE), format!("{pid}\n")).unwrap();
-        let _lock = RunLock::acquire(&d).unwrap();
+        let _lock = RunLock::acquire(d).unwrap();
         let text = std::fs::read_to_string(d.join(LOCK_FILE)).unwrap();
         assert_eq!(text.trim(), std::process::id().to_string());
         std::fs::write(d.join("x"), "").unwrap();

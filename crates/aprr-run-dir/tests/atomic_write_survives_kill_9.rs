@@ -24,9 +24,8 @@ fn child_rewrites_until_killed() {
 
 #[test]
 fn a_rewrite_killed_with_sigkill_leaves_a_whole_file() {
-    let dir = std::env::temp_dir().join(format!("aprr-kill9-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("episodes.jsonl");
+    let scratch = tempfile::tempdir().unwrap();
+    let path = scratch.path().join("episodes.jsonl");
     for round in 0..5u64 {
         atomic_write(&path, &version(0)).unwrap();
         let mut child = std::process::Command::new(std::env::current_exe().unwrap())
@@ -45,5 +44,4 @@ fn a_rewrite_killed_with_sigkill_leaves_a_whole_file() {
             "round {round}: mixed versions"
         );
     }
-    std::fs::remove_dir_all(dir).ok();
 }

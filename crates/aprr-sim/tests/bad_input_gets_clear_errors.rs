@@ -41,10 +41,10 @@ fn bad_resolutions() {
 fn episode_files_round_trip_and_bad_lines_are_named() {
     let lib = HomeLibrary::new(SimConfig::default());
     let episodes = val_episodes(&lib).unwrap();
-    let path = std::env::temp_dir().join(format!("aprr-episodes-{}.jsonl", std::process::id()));
+    let scratch = tempfile::tempdir().unwrap();
+    let path = scratch.path().join("episodes.jsonl");
     save_episodes(&path, &episodes[..5]).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    std::fs::remove_file(&path).ok();
     assert_eq!(parse_episodes(&text, "f").unwrap(), episodes[..5]);
 
     // Truncated in the middle of line 4.
@@ -97,7 +97,8 @@ fn episode_files_round_trip_and_bad_lines_are_named() {
 fn an_episode_file_whose_start_is_off_the_navigable_grid_is_refused_naming_the_line() {
     let lib = HomeLibrary::new(SimConfig::default());
     let episodes = val_episodes(&lib).unwrap();
-    let path = std::env::temp_dir().join(format!("aprr-episodes-off-{}.jsonl", std::process::id()));
+    let scratch = tempfile::tempdir().unwrap();
+    let path = scratch.path().join("episodes.jsonl");
     save_episodes(&path, &episodes[..3]).unwrap();
     assert_eq!(load_episodes_checked(&path, &lib).unwrap(), episodes[..3]);
     // Episode 1 starts at (-50, -50): outside every home.
@@ -109,7 +110,6 @@ fn an_episode_file_whose_start_is_off_the_navigable_grid_is_refused_naming_the_l
     let moved = format!("{}-50,-50{}", &start[..i], &start[k..]);
     std::fs::write(&path, text.replacen(start, &moved, 1)).unwrap();
     let e = load_episodes_checked(&path, &lib).unwrap_err().to_string();
-    std::fs::remove_file(&path).ok();
     assert!(
         e.contains(":3:")
             && e.contains("episode 1: the start (-50.00, -50.00) is not on the navigable grid"),
@@ -119,14 +119,14 @@ fn an_episode_file_whose_start_is_off_the_navigable_grid_is_refused_naming_the_l
 
 #[test]
 fn bad_config_files_name_the_field() {
-    let path = std::env::temp_dir().join(format!("aprr-config-{}.toml", std::process::id()));
+    let scratch = tempfile::tempdir().unwrap();
+    let path = scratch.path().join("sim.toml");
     std::fs::write(&path, "[camera]\nheight = 0\n").unwrap();
     let e = SimConfig::from_toml_file(&path).unwrap_err().to_string();
     assert!(e.contains("camera.height"), "{e}");
     std::fs::write(&path, "[nav]\nturn_degrees = 15\n").unwrap();
     let e = SimConfig::from_toml_file(&path).unwrap_err().to_string();
     assert!(e.contains("turn_degrees"), "{e}");
-    std::fs::remove_file(&path).ok();
     let e = SimConfig::from_toml_file(std::path::Path::new("/no/such/sim.toml"))
         .unwrap_err()
         .to_string();

@@ -276,7 +276,8 @@ mod tests {
 
     #[test]
     fn the_png_and_the_svg_are_written() {
-        let dir = std::env::temp_dir().join(format!("aprr_curve_{}", std::process::id()));
+        let dir_scratch = tempfile::tempdir().unwrap();
+        let dir = dir_scratch.path().join("aprr_curve");
         std::fs::create_dir_all(&dir).unwrap();
         let ms: Vec<UpdateMetrics> = (1..=5)
             .map(|u| UpdateMetrics {
@@ -300,6 +301,5 @@ mod tests {
         assert!(dark > 1000, "{dark} dark pixels");
         let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
         assert!(svg.contains("success rate"));
-        std::fs::remove_dir_all(&dir).ok();
     }
 }

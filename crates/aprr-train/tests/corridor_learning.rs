@@ -35,7 +35,8 @@ fn success_rises_from_chance_to_over_90_percent() {
 #[test]
 fn resume_gives_the_same_run() {
     let _serial = serial();
-    let dir = std::env::temp_dir().join(format!("aprr_resume_{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr_resume");
     let mut a = Trainer::new(config(), envs()).unwrap();
     let straight = run(&mut a, 4);
 
@@ -70,7 +71,8 @@ fn resume_gives_the_same_run() {
 #[test]
 fn resume_rejects_another_config_and_missing_checkpoints() {
     let _serial = serial();
-    let dir = std::env::temp_dir().join(format!("aprr_resume_bad_{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr_resume_bad");
     let mut t = Trainer::new(config(), envs()).unwrap();
     t.update().unwrap();
     save_train_checkpoint(&t, &dir).unwrap();
@@ -136,7 +138,8 @@ fn dagger_learns_on_the_policys_own_states_then_hands_over_to_ppo() {
 #[test]
 fn init_weights_start_a_run_from_saved_weights_and_a_missing_file_is_named() {
     let _serial = serial();
-    let dir = std::env::temp_dir().join(format!("aprr_init_weights_{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr_init_weights");
     let mut t = Trainer::new(config(), envs()).unwrap();
     run(&mut t, 3);
     save_train_checkpoint(&t, &dir).unwrap();

@@ -24,11 +24,12 @@ fn net() -> NetConfig {
     }
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aprr_decision_{name}_{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn dir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    (root, d)
 }
 
 /// A stage-1 policy of `net` saved in `dir`, and a stage-2 config on it.
@@ -100,7 +101,7 @@ fn learned(m: &[aprr_train::UpdateMetrics]) -> Vec<[f32; 8]> {
 
 #[test]
 fn stage_two_resumes_exactly_and_writes_both_networks() {
-    let d = dir("resume");
+    let (_d_scratch, d) = dir("resume");
     let c = config(&d, net());
     let whole = d.join("whole");
     let snapshots = TrainConfig {
@@ -200,7 +201,7 @@ fn stage_two_resumes_exactly_and_writes_both_networks() {
 
 #[test]
 fn a_stage_one_checkpoint_of_another_shape_is_refused() {
-    let d = dir("shape");
+    let (_d_scratch, d) = dir("shape");
     let mut c = config(&d, net());
     c.net.hidden = 32; // the config's network is not the checkpoint's
     let e = DecisionTrainer::new(c.clone(), ObjectNavEnvs::new(&c).unwrap())
@@ -219,7 +220,7 @@ fn a_stage_one_checkpoint_of_another_shape_is_refused() {
 /// (the first that moves the head) and resumed matches an uninterrupted one.
 #[test]
 fn fine_tuning_moves_the_category_net_alone_and_resumes_exactly() {
-    let d = dir("finetune");
+    let (_d_scratch, d) = dir("finetune");
     let mut c = config(&d, net());
     c.aprr.finetune_explorer = true;
     c.aprr.explorer_lr = 1e-2;
@@ -256,7 +257,7 @@ fn fine_tuning_moves_the_category_net_alone_and_resumes_exactly() {
 /// the option with a fine-tuned Category Net, naming the field.
 #[test]
 fn a_held_driver_learns_on_its_draws_and_resumes_exactly() {
-    let d = dir("hold");
+    let (_d_scratch, d) = dir("hold");
     let mut c = config(&d, net());
     c.decision.hold_steps = 3;
     c.decision.lambda_bias = 0.0; // lambda about 0.5: both drivers drawn often

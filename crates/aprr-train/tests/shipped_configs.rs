@@ -130,7 +130,8 @@ fn an_overlay_changes_only_what_it_names() {
 
 #[test]
 fn bad_configs_name_the_file_and_the_field() {
-    let dir = std::env::temp_dir().join(format!("aprr_train_cfg_{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr_train_cfg");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("base.toml"), "seed = 3\n").unwrap();
     let cases = [

@@ -33,7 +33,8 @@ fn outputs(model: &ActorCritic, net: &NetConfig) -> (Vec<f32>, Vec<f32>, Vec<f32
 
 #[test]
 fn stop_head_training_changes_the_head_alone() {
-    let dir = std::env::temp_dir().join(format!("aprr_stop_head_{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().join("aprr_stop_head");
     std::fs::create_dir_all(&dir).unwrap();
     let trained = dir.join("policy.safetensors");
     let base = ActorCritic::seeded(&net(), &Device::flex(), 3);
@@ -93,5 +94,4 @@ fn stop_head_training_changes_the_head_alone() {
         outputs(&loaded, &with_head),
         outputs(trainer.model(), &with_head)
     );
-    std::fs::remove_dir_all(&dir).ok();
 }

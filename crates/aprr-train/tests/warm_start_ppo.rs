@@ -17,10 +17,12 @@ fn net() -> NetConfig {
     config().net
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("aprr-warm-{name}-{}", std::process::id()));
+/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join(name);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    (root, dir)
 }
 
 /// Clones the corridor's expert for `updates` updates (the whole run) and saves the weights.
@@ -62,7 +64,7 @@ fn mean_success(ms: &[UpdateMetrics]) -> f32 {
 #[test]
 fn critic_warmup_leaves_the_actor_then_ppo_improves_the_warm_start() {
     let _serial = serial();
-    let dir = scratch("critic");
+    let (_scratch, dir) = scratch("critic");
     let weights = cloned(&dir, 6, net());
     let c = TrainConfig {
         init_weights: weights.display().to_string(),
@@ -99,7 +101,6 @@ fn critic_warmup_leaves_the_actor_then_ppo_improves_the_warm_start() {
         low > start - 0.05,
         "PPO fell below the clone ({start}): {s:?}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// The cloned policy of [`cloned`] with a STOP head trained on the corridor's success check.
@@ -129,7 +130,7 @@ fn cloned_with_head(dir: &Path) -> PathBuf {
 #[test]
 fn ppo_through_the_stop_heads_gate_lets_the_head_stop_and_the_actor_move() {
     let _serial = serial();
-    let dir = scratch("gate");
+    let (_scratch, dir) = scratch("gate");
     let weights = cloned_with_head(&dir);
     let gated = |stop_by_head: bool| TrainConfig {
         init_weights: weights.display().to_string(),
@@ -160,5 +161,4 @@ fn ppo_through_the_stop_heads_gate_lets_the_head_stop_and_the_actor_move() {
     // reads; PPO does not train the head).
     let low = s.iter().copied().fold(1.0, f32::min);
     assert!(low > 0.85, "{s:?}");
-    std::fs::remove_dir_all(&dir).ok();
 }

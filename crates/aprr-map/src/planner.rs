@@ -8,7 +8,7 @@
 
 use crate::config::PlannerConfig;
 use crate::semantic_map::{Channel, SemanticMap};
-use aprr_grid::{DiskDilation, FastMarching, GridGeometry, Seed};
+use aprr_grid::{CutOffCheck, DiskDilation, FastMarching, GridGeometry, Seed};
 use aprr_types::{Action, wrap_angle};
 use glam::Vec2;
 
@@ -36,11 +36,17 @@ pub struct Plan {
     pub distance_m: f32,
 }
 
+/// Cells the search that proves an agent cut off from its goals may reach before the planner
+/// leaves the question to the march (a boxed-in agent's pocket is far smaller; a search that
+/// fails costs a few per cent of a march).
+const CUT_OFF_BUDGET: usize = 16384;
+
 /// A reusable planner.
 #[derive(Clone, Debug, Default)]
 pub struct Planner {
     config: PlannerConfig,
     fmm: FastMarching,
+    cut_off: CutOffCheck,
     window: [usize; 4],
     geometry: Option<GridGeometry>,
     passable: Vec<bool>,
@@ -133,7 +139,8 @@ impl Planner {
         &self.config
     }
 
-    /// The last distance field (m) and its window `[r0, c0, r1, c1]` in global cells.
+    /// The last distance field (m) and its window `[r0, c0, r1, c1]` in global cells. After a
+    /// plan that found the agent cut off from its goals, the field is unreached everywhere.
     pub fn last_field(&self) -> (&[f32], [usize; 4]) {
         (&self.distance, self.window)
     }
@@ -234,13 +241,25 @@ impl Planner {
     }
 
     /// The distance field from the seeds to the agent (and the margin beyond it), reused when
-    /// the last solve had the same inputs.
+    /// the last solve had the same inputs; unreached everywhere, without a march, when a short
+    /// search proves the agent cut off from every seed (the march would have covered the seeds'
+    /// whole region to leave the agent unreached: the plan is the same).
     fn solve(&mut self, wg: &GridGeometry, agent_local: usize) {
         let dims = (wg.rows, wg.cols, wg.cell.to_bits());
         if self
             .solved
             .matches(dims, &self.passable, &self.seeds, agent_local)
         {
+            return;
+        }
+        let seeds = self.seeds.iter().map(|s| s.cell);
+        if self
+            .cut_off
+            .cut_off(wg, &self.passable, seeds, agent_local, CUT_OFF_BUDGET)
+        {
+            self.distance.clear();
+            self.distance.resize(wg.len(), f32::INFINITY);
+            self.solved.valid = false;
             return;
         }
         self.fmm.solve_until_beyond(
@@ -282,6 +301,7 @@ impl Planner {
             .reserve(n.saturating_sub(solved.passable.len()));
         solved.seeds.reserve(n.saturating_sub(solved.seeds.len()));
         self.fmm.reserve(side, side);
+        self.cut_off.reserve(n, CUT_OFF_BUDGET);
         self.dilation.reserve(side, side, d);
     }
 

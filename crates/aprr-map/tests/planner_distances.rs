@@ -1,5 +1,6 @@
 //! The planner's fast marching: within 2% of Euclidean in free space, within 3% of the exact
-//! shortest path around a wall; actions point towards the goal; reaching and no-path answers.
+//! shortest path around a wall; actions point towards the goal; reaching and no-path answers (a
+//! boxed-in agent's without a march).
 
 use aprr_map::{Channel, GoalSpec, MapConfig, Planner, PlannerConfig, SemanticMap};
 use aprr_perception::{Detections, Vocabulary};
@@ -167,6 +168,46 @@ fn reached_inside_the_goal_region_and_no_path_when_walled_in() {
             )
             .no_path
     );
+}
+
+/// A square ring of obstacles `half` cells from the agent's cell, with a gap when `open`.
+fn box_in_agent(map: &mut SemanticMap, half: i64, open: bool) {
+    let g = *map.geometry();
+    let a = map.agent_cell();
+    let (ar, ac) = ((a / g.cols) as i64, (a % g.cols) as i64);
+    for dr in -half..=half {
+        for dc in -half..=half {
+            let gap = open && dr == 0 && dc == half;
+            if dr.abs().max(dc.abs()) == half && !gap {
+                let k = g.index((ar + dr) as usize, (ac + dc) as usize);
+                map.layer_mut(Channel::Obstacle)[k] = 1;
+                map.touch_cell(k);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_boxed_in_agent_has_no_path_without_a_march_and_a_gap_lets_it_out() {
+    let far = |map: &SemanticMap| map.cell_index(Vec2::new(4.0, 2.0)).unwrap();
+    let mut map = map_at(0.0);
+    box_in_agent(&mut map, 12, false);
+    let mut planner = Planner::new(PlannerConfig::default());
+    let goal = [far(&map)];
+    let spec = GoalSpec {
+        cells: &goal,
+        radius_m: 0.0,
+    };
+    let plan = planner.plan(&map, &spec, 1);
+    assert!(plan.no_path && plan.short_term_goal.is_none());
+    assert_eq!(planner.solves(), 0, "proved cut off without a march");
+    assert!(planner.last_field().0.iter().all(|d| d.is_infinite()));
+    // With a gap in the ring (dilation 0 keeps it open) the march runs and finds the way out.
+    let mut open = map_at(0.0);
+    box_in_agent(&mut open, 12, true);
+    let plan = planner.plan(&open, &spec, 0);
+    assert!(!plan.no_path && plan.distance_m.is_finite());
+    assert_eq!(planner.solves(), 1);
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! A cheap proof that a cell is cut off from every seed: a breadth-first search over the passable
 //! cells (4-connected, as fast marching spreads) from the cell, within a budget of cells. When
 //! the search runs out of cells without meeting a seed, a march from the seeds would never reach
-//! the cell, and it would have marched the seeds' whole region to find that out; an agent boxed
-//! in by its dilated obstacles is the common case, where the search ends in a few hundred cells.
+//! the cell, and it would have marched the seeds' whole region to find that out. The planner's
+//! case: an agent boxed in by its dilated obstacles, whose pocket is small beside the region of
+//! its goals.
 
 use crate::grid::GridGeometry;
 

@@ -37,8 +37,9 @@ pub struct Plan {
 }
 
 /// Cells the search that proves an agent cut off from its goals may reach before the planner
-/// leaves the question to the march (a boxed-in agent's pocket is far smaller; a search that
-/// fails costs a few per cent of a march).
+/// leaves the question to the march: 465 of the 587 marches that left the agent unreached in
+/// 40 val episodes of Rule* had a smaller pocket (docs/lab-notes.md, session 37); a search that
+/// gives up costs a few per cent of a march.
 const CUT_OFF_BUDGET: usize = 16384;
 
 /// A reusable planner.
@@ -274,7 +275,8 @@ impl Planner {
             .record(dims, &self.passable, &self.seeds, agent_local);
     }
 
-    /// Fast-marching solves run so far (plans that reused the last field are not counted).
+    /// Fast-marching solves run so far (plans that reused the last field, or found the agent cut
+    /// off without a march, are not counted).
     pub fn solves(&self) -> u64 {
         self.solved.solves
     }

@@ -6,14 +6,7 @@
 
 mod common;
 use common::aprr;
-use std::path::{Path, PathBuf};
-
-/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
-fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let root = tempfile::tempdir().unwrap();
-    let d = root.path().join(name);
-    (root, d)
-}
+use std::path::Path;
 
 /// The episode lines of a run directory without their wall times.
 fn episodes(dir: &Path) -> Vec<serde_json::Value> {
@@ -80,7 +73,7 @@ fn action_seeds_give_replicates_and_compare_averages_them() {
     let (ok, text) = rl(&zero, &["--action-seed", "1"]);
     assert!(!ok && text.contains("action_seed"), "{text}");
 
-    let (_base_scratch, base) = tmp("base");
+    let (_base_scratch, base) = common::scratch("base");
     let (ok, text) = aprr(&[
         "eval",
         "--agent",
@@ -146,7 +139,7 @@ fn an_agent_that_draws_nothing_refuses_an_action_seed() {
         &["--agent", "rule"][..],
         &["--agent", "rl", "--rl-actions", "greedy"][..],
     ] {
-        let (_out_scratch, out) = tmp("refused");
+        let (_out_scratch, out) = common::scratch("refused");
         let args = [
             &[
                 "eval",

@@ -4,14 +4,7 @@
 
 mod common;
 use common::aprr;
-use std::path::{Path, PathBuf};
-
-/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
-fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let root = tempfile::tempdir().unwrap();
-    let d = root.path().join(name);
-    (root, d)
-}
+use std::path::Path;
 
 /// The episode lines of a run directory without their wall times, and their mixture records.
 fn episode_lines(dir: &Path) -> (Vec<serde_json::Value>, Vec<serde_json::Value>) {
@@ -41,7 +34,7 @@ fn shipped(path: &str) -> String {
 #[test]
 fn lambda_zero_is_rule_star_episode_for_episode() {
     let common = ["--split", "train", "--episodes", "3", "--max-steps", "300"];
-    let (_rule_scratch, rule) = tmp("rule");
+    let (_rule_scratch, rule) = common::scratch("rule");
     let (ok, text) = aprr(
         &[
             &["eval", "--agent", "rule", "--out", rule.to_str().unwrap()],
@@ -50,7 +43,7 @@ fn lambda_zero_is_rule_star_episode_for_episode() {
         .concat(),
     );
     assert!(ok, "{text}");
-    let (_mixed_scratch, mixed) = tmp("lambda0");
+    let (_mixed_scratch, mixed) = common::scratch("lambda0");
     let checkpoint = shipped("models/rl_star.safetensors");
     let args = [
         "eval",
@@ -82,7 +75,7 @@ fn lambda_zero_is_rule_star_episode_for_episode() {
 
 #[test]
 fn a_learned_lambda_needs_a_decision_net_and_bad_lambdas_are_refused() {
-    let (_out_scratch, out) = tmp("refused");
+    let (_out_scratch, out) = common::scratch("refused");
     let checkpoint = shipped("models/rl_star.safetensors");
     let (ok, text) = aprr(&[
         "eval",

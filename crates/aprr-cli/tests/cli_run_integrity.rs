@@ -8,10 +8,9 @@ use common::aprr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
+/// [`common::scratch`]'s folder, made.
 fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let root = tempfile::tempdir().unwrap();
-    let d = root.path().join(name);
+    let (root, d) = common::scratch(name);
     std::fs::create_dir_all(&d).unwrap();
     (root, d)
 }

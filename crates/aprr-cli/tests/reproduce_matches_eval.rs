@@ -5,14 +5,7 @@
 
 mod common;
 use common::aprr;
-use std::path::{Path, PathBuf};
-
-/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
-fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let root = tempfile::tempdir().unwrap();
-    let d = root.path().join(name);
-    (root, d)
-}
+use std::path::Path;
 
 /// The episode lines of a run directory without their wall times.
 fn episode_lines(dir: &Path) -> Vec<serde_json::Value> {
@@ -30,7 +23,7 @@ fn episode_lines(dir: &Path) -> Vec<serde_json::Value> {
 /// Runs `aprr eval` with `agent_args` on the first 2 val episodes into a fresh directory `name`
 /// and checks that its episode lines are those of the reproduce row `row` under `out`.
 fn assert_row_equals_eval(out: &Path, row: &str, name: &str, agent_args: &[&str]) {
-    let (_eval_scratch, eval) = tmp(name);
+    let (_eval_scratch, eval) = common::scratch(name);
     let mut args = vec!["eval"];
     args.extend_from_slice(agent_args);
     args.extend([
@@ -48,7 +41,7 @@ fn assert_row_equals_eval(out: &Path, row: &str, name: &str, agent_args: &[&str]
 
 #[test]
 fn reproduce_rows_equal_their_eval_runs_and_resume_to_the_same_tables() {
-    let (_out_scratch, out) = tmp("tables");
+    let (_out_scratch, out) = common::scratch("tables");
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/uniteam.toml");
     let reproduce = [
         "reproduce",

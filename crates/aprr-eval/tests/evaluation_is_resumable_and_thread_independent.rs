@@ -13,13 +13,6 @@ fn config(out: PathBuf, threads: usize, mode: PerceptionMode) -> EvalConfig {
     common::eval_config(out, AgentKind::Rule, mode, threads, 120)
 }
 
-/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
-fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let root = tempfile::tempdir().unwrap();
-    let d = root.path().join(name);
-    (root, d)
-}
-
 fn episodes() -> Vec<aprr_sim::Episode> {
     let lib = HomeLibrary::new(SimConfig::default());
     let all = val_episodes(&lib).unwrap();
@@ -30,14 +23,14 @@ fn episodes() -> Vec<aprr_sim::Episode> {
 #[test]
 fn resumed_runs_match_uninterrupted_runs() {
     let eps = episodes();
-    let (_whole_scratch, whole) = tmp("whole");
+    let (_whole_scratch, whole) = common::scratch("whole");
     let s_whole = evaluate(
         &config(whole.clone(), 2, PerceptionMode::SimDetector),
         "val",
         &eps,
     )
     .unwrap();
-    let (_parts_scratch, parts) = tmp("parts");
+    let (_parts_scratch, parts) = common::scratch("parts");
     // "Interrupted" after three episodes, with a half-written fourth line.
     evaluate(
         &config(parts.clone(), 2, PerceptionMode::SimDetector),
@@ -78,7 +71,8 @@ fn resumed_runs_match_uninterrupted_runs() {
 #[test]
 fn one_and_two_threads_give_identical_logs() {
     let eps = episodes();
-    let ((_one_scratch, one), (_two_scratch, two)) = (tmp("one"), tmp("two"));
+    let ((_one_scratch, one), (_two_scratch, two)) =
+        (common::scratch("one"), common::scratch("two"));
     evaluate(&config(one.clone(), 1, PerceptionMode::Gt), "val", &eps).unwrap();
     evaluate(&config(two.clone(), 2, PerceptionMode::Gt), "val", &eps).unwrap();
     let a: Vec<_> = read_results(&one.join("episodes.jsonl"))

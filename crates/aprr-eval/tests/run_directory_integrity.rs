@@ -17,13 +17,6 @@ fn config(out: PathBuf, agent: AgentKind) -> EvalConfig {
     common::eval_config(out, agent, PerceptionMode::Gt, 2, 60)
 }
 
-/// Folder `name` inside a scratch folder that is removed when the returned guard drops.
-fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let root = tempfile::tempdir().unwrap();
-    let d = root.path().join(name);
-    (root, d)
-}
-
 fn episodes(n: usize) -> Vec<Episode> {
     let lib = HomeLibrary::new(SimConfig::default());
     val_episodes(&lib).unwrap()[..n].to_vec()
@@ -35,7 +28,7 @@ fn lines(dir: &std::path::Path) -> String {
 
 #[test]
 fn a_resume_with_another_agent_split_or_config_is_refused_naming_the_fields() {
-    let (_dir_scratch, dir) = tmp("mixed");
+    let (_dir_scratch, dir) = common::scratch("mixed");
     let eps = episodes(2);
     evaluate(&config(dir.clone(), AgentKind::Rule), "val", &eps).unwrap();
     let before = lines(&dir);
@@ -74,7 +67,7 @@ fn a_resume_with_another_agent_split_or_config_is_refused_naming_the_fields() {
 
 #[test]
 fn a_failing_evaluation_and_a_smaller_request_keep_every_result() {
-    let (_dir_scratch, dir) = tmp("keep");
+    let (_dir_scratch, dir) = common::scratch("keep");
     evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(4)).unwrap();
     let before = lines(&dir);
     assert_eq!(before.lines().count(), 4);
@@ -97,7 +90,7 @@ fn a_failing_evaluation_and_a_smaller_request_keep_every_result() {
 
 #[test]
 fn two_evaluations_cannot_share_a_directory_and_duplicates_are_errors() {
-    let (_dir_scratch, dir) = tmp("lock");
+    let (_dir_scratch, dir) = common::scratch("lock");
     std::fs::create_dir_all(&dir).unwrap();
     let lock = aprr_run_dir::RunLock::acquire(&dir).unwrap();
     let e = evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(1))
@@ -129,7 +122,7 @@ fn two_evaluations_cannot_share_a_directory_and_duplicates_are_errors() {
 
 #[test]
 fn results_without_a_manifest_are_not_resumed() {
-    let (_dir_scratch, dir) = tmp("legacy");
+    let (_dir_scratch, dir) = common::scratch("legacy");
     evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(1)).unwrap();
     std::fs::remove_file(dir.join("run.json")).unwrap();
     let e = evaluate(&config(dir.clone(), AgentKind::Rule), "val", &episodes(1))
@@ -153,7 +146,10 @@ fn without_walls(text: &str) -> Vec<serde_json::Value> {
 
 #[test]
 fn homes_passed_in_give_the_same_episodes_and_another_configs_are_refused() {
-    let ((_own_scratch, own), (_passed_scratch, passed)) = (tmp("homes-own"), tmp("homes-passed"));
+    let ((_own_scratch, own), (_passed_scratch, passed)) = (
+        common::scratch("homes-own"),
+        common::scratch("homes-passed"),
+    );
     let eps = episodes(2);
     evaluate(&config(own.clone(), AgentKind::Rule), "val", &eps).unwrap();
     let mut c = config(passed.clone(), AgentKind::Rule);

@@ -50,3 +50,11 @@ pub fn eval_config(
     config.binary = "test".into();
     config
 }
+
+/// Folder `name`, not yet made, inside a scratch folder that is removed when the returned guard
+/// drops.
+pub fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join(name);
+    (root, d)
+}

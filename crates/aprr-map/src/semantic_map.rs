@@ -420,11 +420,11 @@ impl SemanticMap {
         }
     }
 
-    /// Map-frame position and height (m) of subsampled point `i` at depth `d`.
+    /// Map-frame position and height (m) of subsampled point `i` at depth `d`; `(s, c)` is the
+    /// pose's `yaw.sin_cos()`, found once per frame by the caller.
     #[inline]
-    fn point(&self, i: usize, d: f32) -> (Vec2, f32) {
+    fn point(&self, i: usize, d: f32, (s, c): (f32, f32)) -> (Vec2, f32) {
         let a = self.rays[i].ray * d;
-        let (s, c) = self.pose.yaw.sin_cos();
         let p = Vec2::new(
             self.pose.x + c * a.x - s * a.y,
             self.pose.y + s * a.x + c * a.y,
@@ -436,12 +436,13 @@ impl SemanticMap {
         let top = self.config.camera.height_m + self.config.obstacle_above_camera_m;
         let range = self.config.vision_range_cells as f32 * self.config.cell_m;
         let agent = Vec2::new(self.pose.x, self.pose.y);
+        let turn = self.pose.yaw.sin_cos();
         for i in 0..self.rays.len() {
             let d = self.filtered[i];
             if d <= 0.0 || d > self.config.max_depth_m {
                 continue;
             }
-            let (p, z) = self.point(i, d);
+            let (p, z) = self.point(i, d, turn);
             if z >= top || (p - agent).length() > range {
                 continue;
             }
@@ -464,6 +465,7 @@ impl SemanticMap {
     fn project_detections(&mut self, detections: &Detections, vocabulary: &Vocabulary) {
         const OBJECT_DEPTH_BAND: f32 = 0.25;
         let mut depths = std::mem::take(&mut self.scratch_depths);
+        let turn = self.pose.yaw.sin_cos();
         for det in &detections.items {
             let Some(role) = vocabulary.role(det.category) else {
                 continue;
@@ -500,7 +502,7 @@ impl SemanticMap {
                 if !valid(d) || band.is_some_and(|(lo, hi)| d < lo || d > hi) {
                     continue;
                 }
-                let (p, _) = self.point(i as usize, d);
+                let (p, _) = self.point(i as usize, d, turn);
                 if let Some(k) = self.cell_index(p) {
                     self.layers[layer][k] = 1;
                     if receptacle > 0 {

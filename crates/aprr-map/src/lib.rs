@@ -14,6 +14,8 @@ mod planner;
 
 mod semantic_map;
 
+/// The dilation cache that [`Planner::plan_with`] takes (planners of one map may share one).
+pub use aprr_grid::DilationCache;
 pub use config::{CameraIntrinsics, MapConfig, MapFile, PlannerConfig};
 pub use ego_crop::{EgoCrop, EgoSamples};
 pub use error::{MapError, MapResult};

@@ -8,7 +8,7 @@
 
 use crate::config::PlannerConfig;
 use crate::semantic_map::{Channel, SemanticMap};
-use aprr_grid::{CutOffCheck, DiskDilation, FastMarching, GridGeometry, Seed};
+use aprr_grid::{CutOffCheck, DilationCache, FastMarching, GridGeometry, Seed};
 use aprr_types::{Action, wrap_angle};
 use glam::Vec2;
 
@@ -55,7 +55,8 @@ pub struct Planner {
     seeds: Vec<Seed>,
     /// The window's obstacle and collision cells padded by the dilation radius.
     blocked: Vec<u8>,
-    dilation: DiskDilation,
+    /// Its dilations (one per radius), reused while the mask repeats.
+    dilation: DilationCache,
     is_goal: Vec<u8>,
     marked: Vec<bool>,
     /// Metres the march goes on beyond the agent's distance (0: it stops at the agent).
@@ -173,6 +174,22 @@ impl Planner {
 
     /// Plans from the agent towards `goal` with obstacles dilated by `dilation` cells.
     pub fn plan(&mut self, map: &SemanticMap, goal: &GoalSpec<'_>, dilation: usize) -> Plan {
+        let mut own = std::mem::take(&mut self.dilation);
+        let plan = self.plan_with(map, goal, dilation, &mut own);
+        self.dilation = own;
+        plan
+    }
+
+    /// As [`Planner::plan`], dilating through `cache`, which planners of the same map may share
+    /// (a policy's map-field planners dilate the same window at every step). The plan is the
+    /// same whichever cache is passed.
+    pub fn plan_with(
+        &mut self,
+        map: &SemanticMap,
+        goal: &GoalSpec<'_>,
+        dilation: usize,
+        cache: &mut DilationCache,
+    ) -> Plan {
         let no_path = Plan {
             action: Action::TurnLeft,
             reached: false,
@@ -183,6 +200,11 @@ impl Planner {
         let g = *map.geometry();
         let agent = map.agent_cell();
         self.reserve(map.config().local_cells + 2, dilation);
+        cache.reserve(
+            map.config().local_cells + 2,
+            map.config().local_cells + 2,
+            dilation,
+        );
         self.window = window(map, goal.cells, map.config().local_cells);
         let [r0, c0, r1, c1] = self.window;
         let wg = GridGeometry {
@@ -192,7 +214,7 @@ impl Planner {
             cols: c1 - c0 + 1,
         };
         self.geometry = Some(wg);
-        self.dilate(map, dilation);
+        self.dilate(map, dilation, cache);
         let to_local = |k: usize| {
             let (r, c) = (k / g.cols, k % g.cols);
             (r >= r0 && r <= r1 && c >= c0 && c <= c1).then(|| (r - r0) * wg.cols + (c - c0))
@@ -304,12 +326,11 @@ impl Planner {
         solved.seeds.reserve(n.saturating_sub(solved.seeds.len()));
         self.fmm.reserve(side, side);
         self.cut_off.reserve(n, CUT_OFF_BUDGET);
-        self.dilation.reserve(side, side, d);
     }
 
     /// `passable` = not within `d` cells (a disk) of an obstacle or a collision mark. Cells
     /// beyond the map's edge count as free.
-    fn dilate(&mut self, map: &SemanticMap, d: usize) {
+    fn dilate(&mut self, map: &SemanticMap, d: usize, cache: &mut DilationCache) {
         let g = map.geometry();
         let (obstacle, collisions) = (map.layer(Channel::Obstacle), map.collisions());
         let [r0, c0, r1, c1] = self.window;
@@ -332,8 +353,7 @@ impl Planner {
                 *o = a | b;
             }
         }
-        self.dilation
-            .free_cells(&self.blocked, rows, cols, d, &mut self.passable);
+        cache.free_cells(&self.blocked, rows, cols, d, &mut self.passable);
     }
 
     fn clear_around(&mut self, agent_local: usize, wg: &GridGeometry) {

@@ -8,7 +8,7 @@
 
 use crate::net_config::NetConfig;
 use aprr_agent::{object_on_start_receptacle, start_receptacles_not_close};
-use aprr_map::{EgoSamples, GoalSpec, Planner, PlannerConfig, SemanticMap};
+use aprr_map::{DilationCache, EgoSamples, GoalSpec, Planner, PlannerConfig, SemanticMap};
 
 /// Field channels added to the map input.
 pub const FIELD_CHANNELS: usize = 3;
@@ -37,12 +37,14 @@ enum FieldGoal {
 }
 
 /// The field planners of one map: a planner per field, each reusing its last field when its
-/// inputs did not change (a turn that saw nothing new), and a goal-cell buffer. Keep one per map
+/// inputs did not change (a turn that saw nothing new), the dilations they share (the three
+/// dilate the same window at every step), and a goal-cell buffer. Keep one per map
 /// (per environment or agent): a planner shared by several maps would see another map's inputs
 /// at every call and never reuse a field. The fields are the same either way.
 #[derive(Clone, Debug)]
 pub struct MapFields {
     planners: [Planner; FIELD_CHANNELS],
+    dilation: DilationCache,
     cells: Vec<usize>,
     /// No cell is blacklisted (Rule*'s blacklist is its own memory, not the map's).
     no_blacklist: Vec<u8>,
@@ -54,6 +56,7 @@ impl Default for MapFields {
             planners: std::array::from_fn(|_| {
                 Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M)
             }),
+            dilation: DilationCache::default(),
             cells: Vec::new(),
             no_blacklist: Vec::new(),
         }
@@ -134,9 +137,10 @@ impl MapFields {
         };
         let planner = &mut self.planners[goal as usize];
         let config = planner.config().clone();
-        let mut plan = planner.plan(map, &spec, config.dilation_cells);
+        let cache = &mut self.dilation;
+        let mut plan = planner.plan_with(map, &spec, config.dilation_cells, cache);
         if plan.no_path {
-            plan = planner.plan(map, &spec, config.replan_dilation_cells);
+            plan = planner.plan_with(map, &spec, config.replan_dilation_cells, cache);
         }
         if plan.no_path {
             out.fill(-1.0);
@@ -267,8 +271,11 @@ mod tests {
         let first = [encode(&a, &mut fa), encode(&b, &mut fb)];
         let solves = [fa.solves(), fb.solves()];
         assert!(solves[0] > 0 && solves[1] > 0);
+        assert_eq!([fa.dilation.hits(), fb.dilation.hits()], [0, 0]);
         let again = [encode(&a, &mut fa), encode(&b, &mut fb)];
         assert_eq!([fa.solves(), fb.solves()], solves);
+        // The same obstacles: each map's dilation comes from its fields' memory.
+        assert_eq!([fa.dilation.hits(), fb.dilation.hits()], [1, 1]);
         assert_eq!(first, again);
         assert_eq!(first[1], encode(&b, &mut MapFields::default()));
         assert_ne!(first[0], first[1]);

@@ -143,6 +143,28 @@ pub struct Prepared {
 /// Train episodes are sampled up front; more than this is refused rather than left to hang.
 const MAX_TRAIN_EPISODES: usize = 100_000;
 
+/// What a caller preparing several evaluations finds once for all of them: the homes of one
+/// simulator config and the val split's episodes in them (drawing the 400 takes about a second of
+/// CPU: a geodesic field per candidate episode).
+pub struct SharedInputs {
+    /// The homes.
+    pub homes: Arc<HomeLibrary>,
+    /// The val split, all 400 episodes, in order.
+    pub val_episodes: Vec<aprr_sim::Episode>,
+}
+
+impl SharedInputs {
+    /// Draws the val split in `homes`. Call it outside any parallel loop: the draw generates the
+    /// homes it needs.
+    pub fn new(homes: Arc<HomeLibrary>) -> Result<Self> {
+        let val_episodes = split_episodes(&homes, Split::Val, 0, 0)?;
+        Ok(Self {
+            homes,
+            val_episodes,
+        })
+    }
+}
+
 pub fn run(a: Args) -> Result<()> {
     let out = a.out.clone();
     let p = prepare(a, None)?;
@@ -157,10 +179,10 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 /// Checks the arguments, reads the configs and the episodes, and creates the output directory.
-/// The homes come from `homes` when it was built from the run's simulator config (a caller
-/// preparing several runs passes one library), else from a new library; either way the
-/// evaluation reuses them.
-pub fn prepare(a: Args, homes: Option<&Arc<HomeLibrary>>) -> Result<Prepared> {
+/// The homes (and the val split's episodes) come from `shared` when it was built from the run's
+/// simulator config (a caller preparing several runs passes one), else from a new library; either
+/// way the evaluation reuses them.
+pub fn prepare(a: Args, shared: Option<&SharedInputs>) -> Result<Prepared> {
     let (agent, mode) = (a.agent, a.perception);
     anyhow::ensure!(a.episodes != Some(0), "--episodes must be at least 1");
     anyhow::ensure!(a.max_steps != Some(0), "--max-steps must be at least 1");
@@ -183,9 +205,10 @@ pub fn prepare(a: Args, homes: Option<&Arc<HomeLibrary>>) -> Result<Prepared> {
     std::fs::write(&probe, b"")
         .with_context(|| format!("the output directory {} is not writable", a.out.display()))?;
     std::fs::remove_file(&probe).ok();
-    let library = match homes {
-        Some(h) if h.config() == &sim => h.clone(),
-        _ => Arc::new(HomeLibrary::new(sim.clone())),
+    let shared = shared.filter(|s| s.homes.config() == &sim);
+    let library = match shared {
+        Some(s) => s.homes.clone(),
+        None => Arc::new(HomeLibrary::new(sim.clone())),
     };
     let (split, mut episodes, episode_source) = match &a.episodes_file {
         Some(path) => episodes_from_file(path, &library)?,
@@ -200,11 +223,11 @@ pub fn prepare(a: Args, homes: Option<&Arc<HomeLibrary>>) -> Result<Prepared> {
                 Split::Val => "the val split".to_string(),
                 Split::Train => "the train split, seed 0".to_string(),
             };
-            (
-                a.split,
-                split_episodes(&library, a.split, n as u64, 0)?,
-                source,
-            )
+            let episodes = match (a.split, shared) {
+                (Split::Val, Some(s)) => s.val_episodes.clone(),
+                _ => split_episodes(&library, a.split, n as u64, 0)?,
+            };
+            (a.split, episodes, source)
         }
     };
     if let Some(n) = a.episodes {

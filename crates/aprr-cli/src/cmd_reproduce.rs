@@ -21,9 +21,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The homes every row's evaluation runs in: generated once for the whole command (the rows
-/// share the default simulator config; a row that changes it gets its own).
-type Homes = Arc<HomeLibrary>;
+/// The homes every row's evaluation runs in and the val episodes in them: generated once for
+/// the whole command (the rows share the default simulator config; a row that changes it gets
+/// its own).
+type Homes = crate::cmd_eval::SharedInputs;
 
 /// Arguments of `aprr reproduce`.
 #[derive(Parser, Clone)]
@@ -399,7 +400,7 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .flat_map(|r| r.modes.iter().map(move |m| (*r, *m)))
         .collect();
-    let homes = Arc::new(HomeLibrary::new(SimConfig::default()));
+    let homes = Homes::new(Arc::new(HomeLibrary::new(SimConfig::default())))?;
     let finished = run_requested_jobs(&a, &homes, &jobs)?;
     let run_dir_of = |&(row, mode): &(&Row, PerceptionMode)| format!("runs/{}", row.run_name(mode));
     let mut shared_with = vec![Vec::new(); jobs.len()];

@@ -116,7 +116,7 @@ mod tests {
         let a1 = mask(rows, cols, 1, &[(5, 5), (10, 20)]);
         let mut cache = DilationCache::new();
         let mut free = Vec::new();
-        let mut call = |cache: &mut DilationCache, m: &[u8], d: usize, free: &mut Vec<bool>| {
+        let call = |cache: &mut DilationCache, m: &[u8], d: usize, free: &mut Vec<bool>| {
             cache.free_cells(m, rows, cols, d, free);
             assert_eq!(*free, direct(m, rows, cols, d));
             cache.hits()

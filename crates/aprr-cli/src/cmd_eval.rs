@@ -154,8 +154,7 @@ pub struct SharedInputs {
 }
 
 impl SharedInputs {
-    /// Draws the val split in `homes`. Call it outside any parallel loop: the draw generates the
-    /// homes it needs.
+    /// Draws the val split in `homes` (its homes in parallel, each generated on first use).
     pub fn new(homes: Arc<HomeLibrary>) -> Result<Self> {
         let val_episodes = split_episodes(&homes, Split::Val, 0, 0)?;
         Ok(Self {

@@ -18,7 +18,7 @@ use crate::goal_cells::{object_on_start_receptacle, start_receptacles_not_close}
 use crate::polo_frontier::{PoloConfig, PoloRanker};
 use crate::polo_prior::PoloPrior;
 use crate::stop_rule::heading_error_to;
-use aprr_map::{GoalSpec, MapConfig, Plan, Planner, PlannerConfig, SemanticMap};
+use aprr_map::{GoalSpec, LentMarch, MapConfig, Plan, Planner, PlannerConfig, SemanticMap};
 use aprr_perception::Vocabulary;
 use aprr_types::{Action, Goal};
 use glam::Vec2;
@@ -294,6 +294,18 @@ impl RuleAgent {
     /// The agent's map (for pictures and the APRR policies).
     pub fn map(&self) -> &SemanticMap {
         &self.map
+    }
+
+    /// Lends its planner's last march ([`Planner::lend_march`]) to a planner of a map built
+    /// from the same observations (APRR's policy fields); give it back with
+    /// [`RuleAgent::take_back_march`] before the next step.
+    pub fn lend_march(&mut self) -> Option<LentMarch> {
+        self.planner.lend_march()
+    }
+
+    /// Takes back a march lent by [`RuleAgent::lend_march`].
+    pub fn take_back_march(&mut self, march: LentMarch) {
+        self.planner.take_back_march(march);
     }
 
     fn plan_to(&mut self, cells: &[usize], radius_m: f32) -> Plan {

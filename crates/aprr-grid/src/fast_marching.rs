@@ -39,8 +39,45 @@ pub struct FastMarching {
     order: Vec<u32>,
     /// Final distances on the padded grid, `INFINITY` until a cell is frozen.
     known: Vec<f32>,
+    /// Tentative distances on the padded grid (kept after a solve, so a march can go on).
+    tentative: Vec<f32>,
     /// Per padded cell: [`FROZEN`], [`SEEDED`], [`BLOCKED`] bits.
     state: Vec<u8>,
+    /// Where the last solve with a stop cell left off, if it can go on.
+    paused: Option<Paused>,
+}
+
+/// The march's position: the current bucket, the next seed to enter, the open entries.
+#[derive(Clone, Copy, Debug)]
+struct Cursor {
+    bucket: u64,
+    next_seed: usize,
+    open: usize,
+}
+
+/// How a march ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum End {
+    /// No open cell was left.
+    Done,
+    /// The stop cell was frozen, its neighbours not yet updated (a stop without margin).
+    AtStop,
+    /// This cell came out of its bucket beyond the limit and was left open (not in a bucket).
+    Beyond(u32),
+}
+
+/// A solve with a stop cell, as it ended: enough to march on to a larger margin.
+#[derive(Clone, Copy, Debug)]
+struct Paused {
+    /// The grid's rows, columns and cell size (bits).
+    dims: (usize, usize, u32),
+    /// The stop cell (padded index) and its distance (m).
+    stop: usize,
+    stop_distance: f32,
+    /// The margin (m) the march went to beyond the stop cell.
+    margin: f32,
+    cursor: Cursor,
+    end: End,
 }
 
 impl FastMarching {
@@ -105,18 +142,66 @@ impl FastMarching {
         );
     }
 
-    /// Cells of the padded copy of a `rows x cols` grid (the size `distance` reaches during a
-    /// solve).
+    /// As [`FastMarching::solve_until_beyond`] on the inputs of the last solve, which stopped at
+    /// `cell` (with [`solve_until`](Self::solve_until) or a margin no larger than `margin`):
+    /// marches on from where that solve left off instead of from the seeds, with the result of
+    /// `solve_until_beyond` bit for bit. Returns false, leaving `distance` as it was, when the
+    /// last solve cannot go on so (another grid or stop cell, a larger margin, no stop cell). Only
+    /// the caller knows whether `passable` and the seeds are the last solve's: call it only then.
+    pub fn resume_beyond(
+        &mut self,
+        g: &GridGeometry,
+        cell: usize,
+        margin: f32,
+        distance: &mut Vec<f32>,
+    ) -> bool {
+        let margin = non_negative(margin);
+        let pc = g.cols + 2 * PAD;
+        let Some(p) = self.paused else {
+            return false;
+        };
+        let stop = (cell / g.cols + PAD) * pc + cell % g.cols + PAD;
+        if p.dims != (g.rows, g.cols, g.cell.to_bits()) || p.stop != stop || margin < p.margin {
+            return false;
+        }
+        if margin > p.margin && p.end != End::Done {
+            let mut cursor = p.cursor;
+            let mut tentative = std::mem::take(&mut self.tentative);
+            match p.end {
+                End::AtStop => self.relax(p.stop, g.cell, pc, &mut cursor, &mut tentative),
+                End::Beyond(i) => {
+                    self.buckets[(cursor.bucket % RING as u64) as usize].push(i);
+                    cursor.open += 1;
+                }
+                End::Done => {}
+            }
+            let max_distance = p.stop_distance + margin;
+            let end = self.march(g.cell, pc, max_distance, None, &mut cursor, &mut tentative);
+            self.tentative = tentative;
+            self.paused = Some(Paused {
+                margin,
+                cursor,
+                end,
+                ..p
+            });
+        }
+        self.write_known(g, distance);
+        true
+    }
+
+    /// Cells of the padded copy of a `rows x cols` grid (the size of the solver's own buffers).
     pub fn padded_len(rows: usize, cols: usize) -> usize {
         (rows + 2 * PAD) * (cols + 2 * PAD)
     }
 
     /// Reserves buffers for grids of up to `rows x cols` cells, so later solves allocate nothing
-    /// (the `distance` buffer passed to a solve needs [`FastMarching::padded_len`] too).
+    /// (the `distance` buffer passed to a solve needs `rows x cols`).
     pub fn reserve(&mut self, rows: usize, cols: usize) {
         let cells = rows * cols;
         let padded = Self::padded_len(rows, cols);
-        self.known.reserve(padded.saturating_sub(self.known.len()));
+        for v in [&mut self.known, &mut self.tentative] {
+            v.reserve(padded.saturating_sub(v.len()));
+        }
         self.state.reserve(padded.saturating_sub(self.state.len()));
         self.order.reserve(cells.saturating_sub(self.order.len()));
         self.buckets.resize_with(RING, Vec::new);
@@ -153,12 +238,12 @@ impl FastMarching {
                 *s = if p { 0 } else { BLOCKED };
             }
         }
-        // `distance` holds the tentative values (padded) during the march.
-        distance.clear();
-        distance.resize(pn, f32::INFINITY);
+        let mut tentative = std::mem::take(&mut self.tentative);
+        tentative.clear();
+        tentative.resize(pn, f32::INFINITY);
         for s in seeds {
-            if s.cell < n && passable[s.cell] && s.distance < distance[pad(s.cell)] {
-                distance[pad(s.cell)] = s.distance;
+            if s.cell < n && passable[s.cell] && s.distance < tentative[pad(s.cell)] {
+                tentative[pad(s.cell)] = s.distance;
                 self.state[pad(s.cell)] |= SEEDED;
             }
         }
@@ -170,94 +255,130 @@ impl FastMarching {
                 .map(|s| pad(s.cell) as u32),
         );
         self.order.sort_unstable_by(|&a, &b| {
-            distance[a as usize]
-                .total_cmp(&distance[b as usize])
+            tentative[a as usize]
+                .total_cmp(&tentative[b as usize])
                 .then(a.cmp(&b))
         });
         self.order.dedup();
-        self.march(
-            g.cell,
-            pc,
-            max_distance,
-            stop_cell.map(|(k, m)| (pad(k), m)),
-            distance,
-        );
-        // Only frozen values are final: cells left open (early stop) are reported unreached.
-        for r in 0..g.rows {
-            let src = &self.known[(r + PAD) * pc + PAD..(r + PAD) * pc + PAD + g.cols];
-            distance[r * g.cols..(r + 1) * g.cols].copy_from_slice(src);
+        self.buckets.resize_with(RING, Vec::new);
+        for b in &mut self.buckets {
+            b.clear();
         }
-        distance.truncate(n);
+        let stop = stop_cell.map(|(k, m)| (pad(k), m));
+        let mut cursor = Cursor {
+            bucket: 0,
+            next_seed: 0,
+            open: 0,
+        };
+        let end = match self.order.first() {
+            None => End::Done,
+            Some(&first) => {
+                cursor.bucket = bucket_of(tentative[first as usize], g.cell);
+                self.march(g.cell, pc, max_distance, stop, &mut cursor, &mut tentative)
+            }
+        };
+        self.tentative = tentative;
+        self.paused = stop.map(|(k, margin)| Paused {
+            dims: (g.rows, g.cols, g.cell.to_bits()),
+            stop: k,
+            stop_distance: self.known[k],
+            margin: non_negative(margin),
+            cursor,
+            end,
+        });
+        // Only frozen values are final: cells left open (early stop) are reported unreached.
+        self.write_known(g, distance);
     }
 
-    /// The march proper on the padded grid (`pc` columns): freezes cells bucket by bucket, up to
-    /// `max_distance`, or until the stop cell is frozen and then `margin` metres farther.
+    /// The frozen values of the padded grid's inner `g.rows x g.cols` cells into `distance`.
+    fn write_known(&self, g: &GridGeometry, distance: &mut Vec<f32>) {
+        let pc = g.cols + 2 * PAD;
+        distance.clear();
+        for r in 0..g.rows {
+            distance.extend_from_slice(&self.known[(r + PAD) * pc + PAD..][..g.cols]);
+        }
+    }
+
+    /// The march proper on the padded grid (`pc` columns, cells `h` m) from `cursor`: freezes
+    /// cells bucket by bucket, up to `max_distance`, or until the stop cell is frozen and then
+    /// `margin` metres farther (at once when the margin is not positive).
     fn march(
         &mut self,
         h: f32,
         pc: usize,
         mut max_distance: f32,
         stop_cell: Option<(usize, f32)>,
-        distance: &mut [f32],
-    ) {
-        self.buckets.resize_with(RING, Vec::new);
-        for b in &mut self.buckets {
-            b.clear();
-        }
-        let scale = BUCKETS_PER_CELL / h;
-        let bucket_of = |d: f32| (d * scale) as u32 as u64;
-        let Some(&first) = self.order.first() else {
-            return;
-        };
-        let (mut b, mut next_seed, mut open) = (bucket_of(distance[first as usize]), 0, 0usize);
-        'march: loop {
+        cursor: &mut Cursor,
+        tentative: &mut [f32],
+    ) -> End {
+        let ring = RING as u64;
+        loop {
             // Seeds enter the ring as the front reaches them.
-            while let Some(&s) = self.order.get(next_seed) {
-                let sb = bucket_of(distance[s as usize]);
-                if sb >= b + RING as u64 - 1 {
+            while let Some(&s) = self.order.get(cursor.next_seed) {
+                let sb = bucket_of(tentative[s as usize], h);
+                if sb >= cursor.bucket + ring - 1 {
                     break;
                 }
-                self.buckets[(sb.max(b) % RING as u64) as usize].push(s);
-                open += 1;
-                next_seed += 1;
+                self.buckets[(sb.max(cursor.bucket) % ring) as usize].push(s);
+                cursor.open += 1;
+                cursor.next_seed += 1;
             }
-            let slot = (b % RING as u64) as usize;
+            let slot = (cursor.bucket % ring) as usize;
             while let Some(i) = self.buckets[slot].pop() {
-                open -= 1;
-                let i = i as usize;
-                if self.state[i] & FROZEN != 0 {
+                cursor.open -= 1;
+                let iu = i as usize;
+                if self.state[iu] & FROZEN != 0 {
                     continue;
                 }
-                let d = distance[i];
+                let d = tentative[iu];
                 if d > max_distance {
-                    break 'march;
+                    return End::Beyond(i);
                 }
-                self.known[i] = d;
-                self.state[i] |= FROZEN;
+                self.known[iu] = d;
+                self.state[iu] |= FROZEN;
                 match stop_cell {
-                    Some((k, margin)) if k == i && margin > 0.0 => max_distance = d + margin,
-                    Some((k, _)) if k == i => break 'march,
+                    Some((k, margin)) if k == iu && margin > 0.0 => max_distance = d + margin,
+                    Some((k, _)) if k == iu => return End::AtStop,
                     _ => {}
                 }
-                for j in [i - pc, i + pc, i - 1, i + 1] {
-                    if self.state[j] != 0 {
-                        continue;
-                    }
-                    let u = eikonal_update(&self.known, j, pc, h);
-                    if u < distance[j] {
-                        distance[j] = u;
-                        let ub = bucket_of(u).clamp(b, b + RING as u64 - 1);
-                        self.buckets[(ub % RING as u64) as usize].push(j as u32);
-                        open += 1;
-                    }
-                }
+                self.relax(iu, h, pc, cursor, tentative);
             }
-            if open == 0 && next_seed == self.order.len() {
-                break;
+            if cursor.open == 0 && cursor.next_seed == self.order.len() {
+                return End::Done;
             }
-            b += 1;
+            cursor.bucket += 1;
         }
     }
+
+    /// Updates the open neighbours of the newly frozen cell `i` and files those that came nearer
+    /// in their buckets.
+    #[inline(always)]
+    fn relax(&mut self, i: usize, h: f32, pc: usize, cursor: &mut Cursor, tentative: &mut [f32]) {
+        for j in [i - pc, i + pc, i - 1, i + 1] {
+            if self.state[j] != 0 {
+                continue;
+            }
+            let u = eikonal_update(&self.known, j, pc, h);
+            if u < tentative[j] {
+                tentative[j] = u;
+                let b = cursor.bucket;
+                let ub = bucket_of(u, h).clamp(b, b + RING as u64 - 1);
+                self.buckets[(ub % RING as u64) as usize].push(j as u32);
+                cursor.open += 1;
+            }
+        }
+    }
+}
+
+/// The bucket of distance `d` on a grid of `h` m cells (`d` rounded down to a quarter cell).
+#[inline(always)]
+fn bucket_of(d: f32, h: f32) -> u64 {
+    (d * (BUCKETS_PER_CELL / h)) as u32 as u64
+}
+
+/// A margin as the march reads it: a margin that is not positive (or NaN) stops at the cell.
+fn non_negative(margin: f32) -> f32 {
+    if margin > 0.0 { margin } else { 0.0 }
 }
 
 /// The upwind term of one axis at cell `j` (neighbours `step` apart, on the padded grid):
@@ -408,5 +529,84 @@ mod tests {
             assert!((d[10 * 21 + c] - 1.0).abs() < 1e-4 && (d[12 * 21 + c] - 1.2).abs() < 1e-4);
             assert!(d[15 * 21 + c].is_infinite());
         }
+    }
+
+    /// A 60 x 70 grid of 5 cm cells with a wall and scattered blocks, seeded at two corners.
+    fn cluttered() -> (GridGeometry, Vec<bool>, Vec<Seed>) {
+        let g = GridGeometry {
+            origin: Vec2::ZERO,
+            cell: 0.05,
+            rows: 60,
+            cols: 70,
+        };
+        let mut passable = vec![true; g.len()];
+        for r in 0..50 {
+            passable[r * 70 + 30] = false;
+        }
+        for k in (0..g.len()).step_by(37) {
+            passable[k] = false;
+        }
+        let seeds = vec![
+            Seed {
+                cell: 61 * 70 - 1 - 70,
+                distance: 0.0,
+            },
+            Seed {
+                cell: 70 + 1,
+                distance: 0.4,
+            },
+        ];
+        (g, passable, seeds)
+    }
+
+    #[test]
+    fn a_march_resumed_beyond_its_stop_equals_a_fresh_one_bit_for_bit() {
+        let (g, passable, seeds) = cluttered();
+        let (mut fm, mut fresh, mut resumed) = (FastMarching::new(), Vec::new(), Vec::new());
+        for stop in (0..g.len()).step_by(97).filter(|&k| passable[k]) {
+            for (first, then) in [(0.0, 1.0), (0.3, 1.0), (0.05, 0.4), (1.0, 1.0), (0.0, 0.0)] {
+                fm.solve_until_beyond(&g, &passable, &seeds, stop, then, &mut fresh);
+                fm.solve_until_beyond(&g, &passable, &seeds, stop, first, &mut resumed);
+                assert!(fm.resume_beyond(&g, stop, then, &mut resumed));
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&fresh),
+                    bits(&resumed),
+                    "stop {stop}, {first} -> {then}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_march_goes_on_only_from_its_own_stop_to_a_margin_no_smaller() {
+        let (g, passable, seeds) = cluttered();
+        let (mut fm, mut d) = (FastMarching::new(), Vec::new());
+        assert!(!fm.resume_beyond(&g, 0, 1.0, &mut d));
+        fm.solve_until_beyond(&g, &passable, &seeds, 700, 0.5, &mut d);
+        let before = d.clone();
+        assert!(!fm.resume_beyond(&g, 701, 1.0, &mut d));
+        assert!(!fm.resume_beyond(&g, 700, 0.2, &mut d));
+        let other = GridGeometry { rows: 59, ..g };
+        assert!(!fm.resume_beyond(&other, 700, 1.0, &mut d));
+        assert_eq!(d, before);
+        fm.solve(&g, &passable, &seeds, f32::INFINITY, &mut d);
+        assert!(!fm.resume_beyond(&g, 700, 1.0, &mut d));
+    }
+
+    #[test]
+    fn a_march_that_never_reached_its_stop_resumes_to_the_same_field() {
+        // The stop cell is walled in: the march covers the seeds' whole region without it.
+        let (g, mut passable, seeds) = cluttered();
+        let stop = 20 * 70 + 60;
+        for k in [stop - 1, stop + 1, stop - 70, stop + 70] {
+            passable[k] = false;
+        }
+        let (mut fm, mut fresh, mut resumed) = (FastMarching::new(), Vec::new(), Vec::new());
+        fm.solve_until_beyond(&g, &passable, &seeds, stop, 1.0, &mut fresh);
+        fm.solve_until(&g, &passable, &seeds, stop, &mut resumed);
+        assert!(fm.resume_beyond(&g, stop, 1.0, &mut resumed));
+        assert!(resumed[stop].is_infinite());
+        assert_eq!(fresh, resumed);
     }
 }

@@ -9,8 +9,10 @@
 mod config;
 mod ego_crop;
 mod error;
+mod lent_march;
 mod map_image;
 mod planner;
+mod solve_inputs;
 
 mod semantic_map;
 
@@ -19,6 +21,7 @@ pub use aprr_grid::DilationCache;
 pub use config::{CameraIntrinsics, MapConfig, MapFile, PlannerConfig};
 pub use ego_crop::{EgoCrop, EgoSamples};
 pub use error::{MapError, MapResult};
+pub use lent_march::LentMarch;
 pub use map_image::{Overlay, map_image};
 pub use planner::{GoalSpec, Plan, Planner};
 

@@ -7,7 +7,9 @@
 //! local map around the agent. Buffers are reused between calls.
 
 use crate::config::PlannerConfig;
+use crate::lent_march::LentMarch;
 use crate::semantic_map::{Channel, SemanticMap};
+use crate::solve_inputs::SolveInputs;
 use aprr_grid::{CutOffCheck, DilationCache, FastMarching, GridGeometry, Seed};
 use aprr_types::{Action, wrap_angle};
 use glam::Vec2;
@@ -63,57 +65,12 @@ pub struct Planner {
     field_margin_m: f32,
     /// What the distance field in `distance` was solved from.
     solved: SolveInputs,
-}
-
-/// The inputs of a fast-marching solve: the march is a pure function of them, so a plan whose
-/// inputs equal the last solve's reuses its field (a turn in place that saw nothing new).
-#[derive(Clone, Debug, Default)]
-struct SolveInputs {
-    /// `distance` holds the field of these inputs.
-    valid: bool,
-    /// The window's rows and columns, and the cell size's bits.
-    dims: (usize, usize, u32),
-    /// The passable cells of the window.
-    passable: Vec<bool>,
-    /// The seeds, in order.
-    seeds: Vec<Seed>,
-    /// The agent's window cell, where the march stops (plus the margin).
-    agent: usize,
-    /// Fast-marching solves run (reuses are not counted).
+    /// The last march is lent out ([`Planner::lend_march`]) and nothing was solved since.
+    lent_out: bool,
+    /// Fast-marching solves run from the seeds.
     solves: u64,
-}
-
-impl SolveInputs {
-    fn matches(
-        &self,
-        dims: (usize, usize, u32),
-        passable: &[bool],
-        seeds: &[Seed],
-        agent: usize,
-    ) -> bool {
-        self.valid
-            && self.dims == dims
-            && self.agent == agent
-            && self.seeds == seeds
-            && self.passable == passable
-    }
-
-    fn record(
-        &mut self,
-        dims: (usize, usize, u32),
-        passable: &[bool],
-        seeds: &[Seed],
-        agent: usize,
-    ) {
-        self.valid = true;
-        self.dims = dims;
-        self.agent = agent;
-        self.passable.clear();
-        self.passable.extend_from_slice(passable);
-        self.seeds.clear();
-        self.seeds.extend_from_slice(seeds);
-        self.solves += 1;
-    }
+    /// Solves answered by going on with a lent march.
+    resumed: u64,
 }
 
 impl Planner {
@@ -175,20 +132,22 @@ impl Planner {
     /// Plans from the agent towards `goal` with obstacles dilated by `dilation` cells.
     pub fn plan(&mut self, map: &SemanticMap, goal: &GoalSpec<'_>, dilation: usize) -> Plan {
         let mut own = std::mem::take(&mut self.dilation);
-        let plan = self.plan_with(map, goal, dilation, &mut own);
+        let plan = self.plan_with(map, goal, dilation, &mut own, None);
         self.dilation = own;
         plan
     }
 
     /// As [`Planner::plan`], dilating through `cache`, which planners of the same map may share
-    /// (a policy's map-field planners dilate the same window at every step). The plan is the
-    /// same whichever cache is passed.
+    /// (a policy's map-field planners dilate the same window at every step), and going on with
+    /// `lent`, another planner's march on the same map, when it marched from this plan's inputs.
+    /// The plan and the field are the same whichever cache and march are passed.
     pub fn plan_with(
         &mut self,
         map: &SemanticMap,
         goal: &GoalSpec<'_>,
         dilation: usize,
         cache: &mut DilationCache,
+        lent: Option<&mut LentMarch>,
     ) -> Plan {
         let no_path = Plan {
             action: Action::TurnLeft,
@@ -227,7 +186,7 @@ impl Planner {
         if self.seeds.is_empty() {
             return no_path;
         }
-        self.solve(&wg, agent_local);
+        self.solve(&wg, agent_local, lent);
         let d = self.distance[agent_local];
         if !d.is_finite() {
             return no_path;
@@ -264,15 +223,31 @@ impl Planner {
     }
 
     /// The distance field from the seeds to the agent (and the margin beyond it), reused when
-    /// the last solve had the same inputs; unreached everywhere, without a march, when a short
-    /// search proves the agent cut off from every seed (the march would have covered the seeds'
-    /// whole region to leave the agent unreached: the plan is the same).
-    fn solve(&mut self, wg: &GridGeometry, agent_local: usize) {
+    /// the last solve had the same inputs, or gone on with from `lent` when it marched from
+    /// them; unreached everywhere, without a march, when a short search proves the agent cut off
+    /// from every seed (the march would have covered the seeds' whole region to leave the agent
+    /// unreached: the plan is the same).
+    fn solve(&mut self, wg: &GridGeometry, agent_local: usize, lent: Option<&mut LentMarch>) {
         let dims = (wg.rows, wg.cols, wg.cell.to_bits());
         if self
             .solved
             .matches(dims, &self.passable, &self.seeds, agent_local)
         {
+            return;
+        }
+        self.lent_out = false;
+        if let Some(lent) = lent
+            && lent
+                .inputs
+                .matches(dims, &self.passable, &self.seeds, agent_local)
+            && lent
+                .fmm
+                .resume_beyond(wg, agent_local, self.field_margin_m, &mut self.distance)
+        {
+            let marched = false;
+            self.solved
+                .record(dims, &self.passable, &self.seeds, agent_local, marched);
+            self.resumed += 1;
             return;
         }
         let seeds = self.seeds.iter().map(|s| s.cell);
@@ -293,14 +268,47 @@ impl Planner {
             self.field_margin_m,
             &mut self.distance,
         );
+        let marched = true;
         self.solved
-            .record(dims, &self.passable, &self.seeds, agent_local);
+            .record(dims, &self.passable, &self.seeds, agent_local, marched);
+        self.solves += 1;
     }
 
-    /// Fast-marching solves run so far (plans that reused the last field, or found the agent cut
-    /// off without a march, are not counted).
+    /// Fast-marching solves run from the seeds so far (plans that reused the last field, went on
+    /// with a lent march, or found the agent cut off without a march, are not counted).
     pub fn solves(&self) -> u64 {
-        self.solved.solves
+        self.solves
+    }
+
+    /// Solves answered by going on with a lent march ([`Planner::plan_with`]).
+    pub fn resumed(&self) -> u64 {
+        self.resumed
+    }
+
+    /// Lends the last march (the solver, paused where the last plan's march stopped, and its
+    /// inputs) to another planner of the same map, or `None` when the last field did not come
+    /// from this planner's own march. Until it is given back
+    /// ([`take_back_march`](Self::take_back_march)) this planner cannot reuse its last field.
+    pub fn lend_march(&mut self) -> Option<LentMarch> {
+        if !(self.solved.valid && self.solved.marched) {
+            return None;
+        }
+        self.lent_out = true;
+        Some(LentMarch {
+            fmm: std::mem::take(&mut self.fmm),
+            inputs: std::mem::take(&mut self.solved),
+        })
+    }
+
+    /// Takes back a march lent by [`lend_march`](Self::lend_march): the borrower may have gone
+    /// on with it, which leaves it a march of the same inputs. A march this planner has solved
+    /// past since is dropped.
+    pub fn take_back_march(&mut self, lent: LentMarch) {
+        if self.lent_out {
+            self.fmm = lent.fmm;
+            self.solved = lent.inputs;
+            self.lent_out = false;
+        }
     }
 
     /// Sizes every buffer for windows up to `side` x `side` and dilations up to `d` once, so
@@ -310,10 +318,7 @@ impl Planner {
         for v in [&mut self.passable, &mut self.marked] {
             v.reserve(n.saturating_sub(v.len()));
         }
-        // The fast-marching distance buffer holds the padded grid during a solve.
-        let padded = FastMarching::padded_len(side, side);
-        self.distance
-            .reserve(padded.saturating_sub(self.distance.len()));
+        self.distance.reserve(n.saturating_sub(self.distance.len()));
         self.is_goal.reserve(n.saturating_sub(self.is_goal.len()));
         let with_margin = (side + 2 * d) * (side + 2 * d);
         self.blocked

@@ -226,9 +226,8 @@ fn the_shipped_config_holds_the_defaults() {
     assert!(e.contains("local_cells"), "{e}");
 }
 
-#[test]
-fn a_plan_with_the_last_solves_inputs_reuses_its_field_and_answers_as_a_fresh_planner() {
-    let goal_at = |map: &SemanticMap, p: Vec2| map.cell_index(p).unwrap();
+/// The agent's map at heading 0.4 rad with a wall 50 cells long, 20 columns from the agent's.
+fn walled_map() -> SemanticMap {
     let mut walled = map_at(0.4);
     let g = *walled.geometry();
     for r in 480 - 30..=480 + 19 {
@@ -236,6 +235,13 @@ fn a_plan_with_the_last_solves_inputs_reuses_its_field_and_answers_as_a_fresh_pl
         walled.layer_mut(Channel::Obstacle)[k] = 1;
         walled.touch_cell(k);
     }
+    walled
+}
+
+#[test]
+fn a_plan_with_the_last_solves_inputs_reuses_its_field_and_answers_as_a_fresh_planner() {
+    let goal_at = |map: &SemanticMap, p: Vec2| map.cell_index(p).unwrap();
+    let walled = walled_map();
     let (open, turned) = (map_at(0.0), map_at(1.2));
     let (a, b) = (
         goal_at(&open, Vec2::new(2.0, 0.0)),
@@ -264,4 +270,66 @@ fn a_plan_with_the_last_solves_inputs_reuses_its_field_and_answers_as_a_fresh_pl
         assert_eq!(plan, fresh.plan(map, &spec, 3), "step {i}");
         assert_eq!(reused.last_field(), fresh.last_field(), "step {i}");
     }
+}
+
+#[test]
+fn a_field_planner_going_on_with_a_lent_march_answers_as_one_marching_itself() {
+    let goal_at = |map: &SemanticMap, p: Vec2| map.cell_index(p).unwrap();
+    let walled = walled_map();
+    let open = map_at(0.0);
+    let (a, b) = (
+        goal_at(&open, Vec2::new(2.0, 0.0)),
+        goal_at(&open, Vec2::new(-1.0, 2.5)),
+    );
+    // (map, the lender's goal, the borrower's, whether the borrower goes on with the lent
+    // march): the same inputs do (the plain planner stopped at the agent, the field planner
+    // marches 1 m farther); another goal does not; the borrower's own last field comes first.
+    let steps = [
+        (&open, a, a, true),
+        (&open, a, b, false),
+        (&walled, b, b, true),
+        (&walled, b, b, false),
+    ];
+    let mut lender = Planner::new(PlannerConfig::default());
+    let mut borrower = Planner::with_field_margin(PlannerConfig::default(), 1.0);
+    let mut cache = aprr_map::DilationCache::default();
+    for (i, &(map, lent_goal, goal, resumes)) in steps.iter().enumerate() {
+        let spec = |cell: usize| [cell];
+        let lender_goal = spec(lent_goal);
+        lender.plan(
+            map,
+            &GoalSpec {
+                cells: &lender_goal,
+                radius_m: 0.5,
+            },
+            3,
+        );
+        let mut lent = lender.lend_march();
+        assert!(lent.is_some(), "step {i}");
+        let cells = spec(goal);
+        let goal_spec = GoalSpec {
+            cells: &cells,
+            radius_m: 0.5,
+        };
+        let (solves, resumed) = (borrower.solves(), borrower.resumed());
+        let plan = borrower.plan_with(map, &goal_spec, 3, &mut cache, lent.as_mut());
+        assert_eq!(borrower.resumed() - resumed, u64::from(resumes), "step {i}");
+        let own = u64::from(!resumes && i != 3);
+        assert_eq!(borrower.solves() - solves, own, "step {i}");
+        lender.take_back_march(lent.unwrap());
+        let mut fresh = Planner::with_field_margin(PlannerConfig::default(), 1.0);
+        assert_eq!(plan, fresh.plan(map, &goal_spec, 3), "step {i}");
+        assert_eq!(borrower.last_field(), fresh.last_field(), "step {i}");
+    }
+    // The lender has its march back: the same plan again reuses its field.
+    let solves = lender.solves();
+    lender.plan(
+        &walled,
+        &GoalSpec {
+            cells: &[b],
+            radius_m: 0.5,
+        },
+        3,
+    );
+    assert_eq!(lender.solves(), solves);
 }

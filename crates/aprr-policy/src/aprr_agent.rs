@@ -354,7 +354,13 @@ impl Agent for AprrAgent {
                 d.config.rule_one_hot
             });
         let a_rule = rule_distribution(ruled, &own, w);
+        // The policy's frontier field often asks for the march the Rule Model just ran.
+        let lent = self.rule.lend_march();
+        self.explorer.map_fields_mut().borrow_march(lent);
         self.explorer.act(percept);
+        if let Some(march) = self.explorer.map_fields_mut().return_march() {
+            self.rule.take_back_march(march);
+        }
         let actor = self
             .explorer
             .action_distribution()

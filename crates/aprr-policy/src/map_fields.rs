@@ -8,7 +8,9 @@
 
 use crate::net_config::NetConfig;
 use aprr_agent::{object_on_start_receptacle, start_receptacles_not_close};
-use aprr_map::{DilationCache, EgoSamples, GoalSpec, Planner, PlannerConfig, SemanticMap};
+use aprr_map::{
+    DilationCache, EgoSamples, GoalSpec, LentMarch, Planner, PlannerConfig, SemanticMap,
+};
 
 /// Field channels added to the map input.
 pub const FIELD_CHANNELS: usize = 3;
@@ -38,13 +40,16 @@ enum FieldGoal {
 
 /// The field planners of one map: a planner per field, each reusing its last field when its
 /// inputs did not change (a turn that saw nothing new), the dilations they share (the three
-/// dilate the same window at every step), and a goal-cell buffer. Keep one per map
+/// dilate the same window at every step), a march borrowed from another planner of the same map
+/// ([`MapFields::borrow_march`]) and a goal-cell buffer. Keep one per map
 /// (per environment or agent): a planner shared by several maps would see another map's inputs
 /// at every call and never reuse a field. The fields are the same either way.
 #[derive(Clone, Debug)]
 pub struct MapFields {
     planners: [Planner; FIELD_CHANNELS],
     dilation: DilationCache,
+    /// Another planner's last march on this map, for the next encoding.
+    lent: Option<LentMarch>,
     cells: Vec<usize>,
     /// No cell is blacklisted (Rule*'s blacklist is its own memory, not the map's).
     no_blacklist: Vec<u8>,
@@ -57,6 +62,7 @@ impl Default for MapFields {
                 Planner::with_field_margin(PlannerConfig::default(), FIELD_SCALE_M)
             }),
             dilation: DilationCache::default(),
+            lent: None,
             cells: Vec::new(),
             no_blacklist: Vec::new(),
         }
@@ -67,6 +73,24 @@ impl MapFields {
     /// Fast-marching solves run by the three planners so far (reused fields not counted).
     pub fn solves(&self) -> u64 {
         self.planners.iter().map(Planner::solves).sum()
+    }
+
+    /// Field solves answered by going on with a borrowed march.
+    pub fn resumed(&self) -> u64 {
+        self.planners.iter().map(Planner::resumed).sum()
+    }
+
+    /// Borrows another planner's last march on the same map (APRR's Rule Model's, lent by
+    /// [`Planner::lend_march`]) for the next encoding: a field solved from the inputs that march
+    /// had goes on from it instead of marching from its goal cells. The fields are the same
+    /// either way; give it back with [`MapFields::return_march`].
+    pub fn borrow_march(&mut self, march: Option<LentMarch>) {
+        self.lent = march;
+    }
+
+    /// The borrowed march, to give back to its lender ([`Planner::take_back_march`]).
+    pub fn return_march(&mut self) -> Option<LentMarch> {
+        self.lent.take()
     }
 }
 
@@ -138,9 +162,11 @@ impl MapFields {
         let planner = &mut self.planners[goal as usize];
         let config = planner.config().clone();
         let cache = &mut self.dilation;
-        let mut plan = planner.plan_with(map, &spec, config.dilation_cells, cache);
+        let lent = &mut self.lent;
+        let mut plan = planner.plan_with(map, &spec, config.dilation_cells, cache, lent.as_mut());
         if plan.no_path {
-            plan = planner.plan_with(map, &spec, config.replan_dilation_cells, cache);
+            let d = config.replan_dilation_cells;
+            plan = planner.plan_with(map, &spec, d, cache, lent.as_mut());
         }
         if plan.no_path {
             out.fill(-1.0);
@@ -203,6 +229,26 @@ mod tests {
         }
     }
 
+    /// The three field channels and inputs of `map` through `fields`.
+    fn encode_all(
+        config: &NetConfig,
+        map: &SemanticMap,
+        fields: &mut MapFields,
+    ) -> (Vec<f32>, [f32; 3]) {
+        let plane = config.map_size * config.map_size;
+        let (mut channels, mut inputs) = (vec![0.0; 3 * plane], [0.0; 3]);
+        encode_fields(
+            config,
+            map,
+            &mut EgoSamples::default(),
+            fields,
+            &mut channels,
+            &mut inputs,
+            &mut Vec::new(),
+        );
+        (channels, inputs)
+    }
+
     #[test]
     fn the_frontier_field_points_the_way_and_unseen_goals_read_zero() {
         let config = fields_config();
@@ -251,20 +297,7 @@ mod tests {
                 b.touch_cell(k);
             }
         }
-        let plane = 16 * 16;
-        let encode = |map: &SemanticMap, fields: &mut MapFields| {
-            let (mut channels, mut inputs) = (vec![0.0; 3 * plane], [0.0; 3]);
-            encode_fields(
-                &config,
-                map,
-                &mut EgoSamples::default(),
-                fields,
-                &mut channels,
-                &mut inputs,
-                &mut Vec::new(),
-            );
-            (channels, inputs)
-        };
+        let encode = |map: &SemanticMap, fields: &mut MapFields| encode_all(&config, map, fields);
         // Two environments' maps stepped in turn, each with its own planners: the second
         // encoding of each map reuses its field (no new solve) and equals a fresh one.
         let (mut fa, mut fb) = (MapFields::default(), MapFields::default());
@@ -279,5 +312,30 @@ mod tests {
         assert_eq!(first, again);
         assert_eq!(first[1], encode(&b, &mut MapFields::default()));
         assert_ne!(first[0], first[1]);
+    }
+
+    #[test]
+    fn fields_going_on_with_a_lent_frontier_march_equal_their_own() {
+        // A plain planner on the same map plans to the frontier as Rule* explores; the fields
+        // borrow its march: the frontier field goes on from it and the encoding is the same.
+        let config = fields_config();
+        let map = explored_box();
+        let mut frontier = Vec::new();
+        map.frontier(&mut frontier);
+        let mut rule = Planner::new(PlannerConfig::default());
+        let spec = GoalSpec {
+            cells: &frontier,
+            radius_m: 0.0,
+        };
+        rule.plan(&map, &spec, PlannerConfig::default().dilation_cells);
+        let encode = |fields: &mut MapFields| encode_all(&config, &map, fields);
+        let mut borrowing = MapFields::default();
+        borrowing.borrow_march(rule.lend_march());
+        let lent = encode(&mut borrowing);
+        assert_eq!((borrowing.resumed(), borrowing.solves()), (1, 0));
+        rule.take_back_march(borrowing.return_march().unwrap());
+        let mut own = MapFields::default();
+        assert_eq!(lent, encode(&mut own));
+        assert_eq!((own.resumed(), own.solves()), (0, 1));
     }
 }

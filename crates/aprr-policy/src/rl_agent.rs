@@ -251,6 +251,12 @@ impl RlAgent {
     pub fn hidden(&self) -> Vec<f32> {
         self.state.to_vecs().0
     }
+
+    /// Its map fields' planners, to lend them a march of the same observations' map for the
+    /// next step ([`MapFields::borrow_march`]: APRR's Rule Model's).
+    pub fn map_fields_mut(&mut self) -> &mut MapFields {
+        &mut self.fields
+    }
 }
 
 impl Agent for RlAgent {

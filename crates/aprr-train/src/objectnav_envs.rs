@@ -340,6 +340,8 @@ impl Slot {
             detections: &self.detections,
         };
         let (map, fields) = (self.map.as_ref(), &mut self.fields);
+        // APRR: the frontier field often asks for the march the Rule Model just ran.
+        fields.borrow_march(self.expert.as_mut().and_then(RuleAgent::lend_march));
         encode(
             config,
             &percept,
@@ -349,6 +351,9 @@ impl Slot {
             fields,
             slot,
         );
+        if let (Some(e), Some(march)) = (&mut self.expert, fields.return_march()) {
+            e.take_back_march(march);
+        }
         self.perception_s += t.elapsed().as_secs_f64();
     }
 

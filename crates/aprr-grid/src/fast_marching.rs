@@ -1,6 +1,8 @@
 //! Fast marching (second-order upwind eikonal solver, Sethian 1996) on a regular grid: the
 //! distance (m) from seed cells through passable cells, with reusable working buffers so that
-//! repeated solves allocate nothing once warmed up.
+//! repeated solves allocate nothing once warmed up. A march stopped at a cell keeps its open
+//! state, so it can go on to a larger margin beyond that cell ([`FastMarching::resume_beyond`])
+//! with the result of a fresh march to that margin, bit for bit.
 //!
 //! The open set is an "untidy" bucket queue (Yatziv, Bartesaghi and Sapiro 2006) instead of a
 //! heap: cells are frozen in order of their distance rounded down to a quarter cell, which makes
@@ -146,8 +148,9 @@ impl FastMarching {
     /// `cell` (with [`solve_until`](Self::solve_until) or a margin no larger than `margin`):
     /// marches on from where that solve left off instead of from the seeds, with the result of
     /// `solve_until_beyond` bit for bit. Returns false, leaving `distance` as it was, when the
-    /// last solve cannot go on so (another grid or stop cell, a larger margin, no stop cell). Only
-    /// the caller knows whether `passable` and the seeds are the last solve's: call it only then.
+    /// last solve cannot go on so (another grid or stop cell, a margin below its own, no stop
+    /// cell). Only the caller knows whether `passable` and the seeds are the last solve's: call
+    /// it only then.
     pub fn resume_beyond(
         &mut self,
         g: &GridGeometry,
